@@ -1,0 +1,5 @@
+"""`python -m agents ...` entry point."""
+
+from agents.cli import main
+
+raise SystemExit(main())

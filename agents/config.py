@@ -1,0 +1,192 @@
+"""The one configuration dataclass and the named presets.
+
+Every hyperparameter of a run is a field here; a run writes the whole thing to ``config.json``
+and into every checkpoint, so a run can always be reproduced or resumed from its own files.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, fields
+from typing import Any
+
+from agents.errors import UsageError
+
+ALGOS = ("ppo", "ppo-icm")
+ICM_VARIANTS = ("forward", "pathak")
+
+
+@dataclass
+class Config:
+    """Hyperparameters of one PPO / PPO+ICM run.
+
+    How the study's numbers are read (``seed`` preset):
+
+    * "batch size 1024" = ``batch_size``: 1024 transitions are collected per update, spread
+      over ``num_envs`` parallel environments (``num_steps = batch_size // num_envs`` steps
+      each, 16 x 64 in the ``seed`` preset).  Advantages are computed over that batch.
+    * "epochs 10" = ``update_epochs``: 10 passes over those same 1024 transitions, each pass
+      in a fresh random order cut into minibatches of ``minibatch_size`` (256 -> 4 minibatches
+      per pass, 40 Adam steps per update for the actor and 40 for the critic).
+
+    Choices the study does not state are marked "not in the study" below.
+    """
+
+    # --- run ---------------------------------------------------------------------------
+    algo: str = "ppo"
+    """``ppo`` or ``ppo-icm`` (PPO plus intrinsic curiosity reward)."""
+    env_id: str = "PlanarBiped-v0"
+    """Gymnasium env id; needs a 1-D Box observation and a Box action space."""
+    total_steps: int = 5_000_000
+    """Environment steps (transitions, summed over all envs) to train for; rounded up to a
+    whole number of updates."""
+    seed: int = 0
+    """Seeds network init, action noise, minibatch order and every episode's env seed."""
+    num_envs: int = 16
+    """Environments stepped together (Gymnasium vector API); inference is batched over them."""
+    torch_threads: int = 1
+    """``torch.set_num_threads`` for the run.  1 is fastest for these small networks (the env
+    step, not the matmuls, dominates) and leaves the other core free."""
+    checkpoint_every: float = 60.0
+    """Seconds of training between periodic checkpoints (taken at the next update boundary);
+    a checkpoint is also written at the end.  0 = after every update."""
+
+    # --- PPO (the study's table) -----------------------------------------------------------
+    batch_size: int = 1024
+    """Transitions per update (see class docstring); must be a multiple of ``num_envs``."""
+    minibatch_size: int = 256
+    """Transitions per Adam step inside an epoch (not in the study); must divide
+    ``batch_size``."""
+    update_epochs: int = 10
+    """Passes over the batch per update (the study's "epochs per batch")."""
+    actor_lr: float = 1e-4
+    """Adam learning rate of the actor (mean network and log sigma)."""
+    critic_lr: float = 2e-4
+    """Adam learning rate of the critic."""
+    gamma: float = 0.95
+    """Discount factor."""
+    gae_lambda: float = 0.97
+    """GAE lambda."""
+    clip_eps: float = 0.2
+    """PPO clip range epsilon: ratio clipped to [1 - eps, 1 + eps]."""
+    ent_coef: float = 0.0
+    """Entropy bonus weight in the actor loss (the study lists none, so 0)."""
+    normalize_advantages: bool = True
+    """Standardize advantages per minibatch (not in the study; common PPO practice)."""
+    max_grad_norm: float | None = None
+    """Clip each network's gradient norm to this; None = no clipping (not in the study)."""
+
+    # --- networks ----------------------------------------------------------------------------
+    actor_hidden: tuple[int, ...] = (256, 128)
+    """Actor hidden layer widths (relu); output layer is tanh (the mean mu)."""
+    critic_hidden: tuple[int, ...] = (256, 128)
+    """Critic hidden layer widths (relu); output is one linear unit."""
+    log_std_init: float = 0.0
+    """Initial value of the trainable, state-independent log sigma (not in the study)."""
+
+    # --- observation standardization -----------------------------------------------------------
+    normalize_obs: bool = True
+    """Standardize observations with Welford running mean/std before actor and critic."""
+    obs_clip: float = 10.0
+    """Standardized observations are clipped to [-obs_clip, obs_clip] (value not in the
+    study)."""
+
+    # --- curiosity (algo = ppo-icm) ------------------------------------------------------------
+    icm_variant: str = "forward"
+    """``forward``: the study's module, a forward model f(s, a) -> s' on standardized states;
+    ``pathak``: full ICM of Pathak et al. 2017 (encoder phi, inverse and forward model)."""
+    icm_lr: float = 1e-4
+    """Adam learning rate of the curiosity module."""
+    icm_eta: float = 0.1
+    """Intrinsic reward scale: r_i = eta / 2 * ||f(s, a) - s'||^2 (in feature space for
+    ``pathak``); added to the env reward before GAE."""
+    icm_beta: float = 0.2
+    """``pathak`` only: loss = (1 - beta) * L_inverse + beta * L_forward."""
+    icm_hidden: tuple[int, ...] = (256, 256)
+    """Forward-model hidden widths (relu); the ``pathak`` inverse model uses the first one."""
+    icm_feature_dim: int = 64
+    """``pathak`` only: size of the feature embedding phi(s) (not in the study)."""
+
+    @property
+    def num_steps(self) -> int:
+        """Steps per env per rollout."""
+        return self.batch_size // self.num_envs
+
+    @property
+    def num_updates(self) -> int:
+        """Updates needed to reach ``total_steps``."""
+        return math.ceil(self.total_steps / self.batch_size)
+
+    def validate(self) -> Config:
+        """Raise UsageError on inconsistent values; return self for chaining."""
+        if self.algo not in ALGOS:
+            raise UsageError(f"unknown algo {self.algo!r}; choose one of {', '.join(ALGOS)}")
+        if self.icm_variant not in ICM_VARIANTS:
+            raise UsageError(
+                f"unknown icm_variant {self.icm_variant!r}; choose one of {', '.join(ICM_VARIANTS)}"
+            )
+        for name in (
+            "total_steps",
+            "num_envs",
+            "batch_size",
+            "minibatch_size",
+            "update_epochs",
+            "torch_threads",
+            "icm_feature_dim",
+        ):
+            value = getattr(self, name)
+            if not isinstance(value, int) or value <= 0:
+                raise UsageError(f"{name} must be a positive integer, got {value!r}")
+        if self.batch_size % self.num_envs:
+            raise UsageError(
+                f"batch_size ({self.batch_size}) must be a multiple of num_envs ({self.num_envs})"
+            )
+        if self.batch_size % self.minibatch_size:
+            raise UsageError(
+                f"minibatch_size ({self.minibatch_size}) must divide batch_size ({self.batch_size})"
+            )
+        if self.checkpoint_every < 0:
+            raise UsageError(f"checkpoint_every must be >= 0, got {self.checkpoint_every}")
+        if not 0.0 < self.gamma <= 1.0 or not 0.0 <= self.gae_lambda <= 1.0:
+            raise UsageError("gamma must be in (0, 1] and gae_lambda in [0, 1]")
+        return self
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-friendly dict (tuples become lists)."""
+        d = dataclasses.asdict(self)
+        return {k: list(v) if isinstance(v, tuple) else v for k, v in d.items()}
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> Config:
+        """Inverse of ``to_dict``; unknown keys are an error (they mean another version)."""
+        known = {f.name: f for f in fields(cls)}
+        unknown = set(d) - set(known)
+        if unknown:
+            raise UsageError(f"unknown config fields: {', '.join(sorted(unknown))}")
+        kwargs = {k: tuple(v) if isinstance(v, list) else v for k, v in d.items()}
+        return cls(**kwargs)
+
+    def replace(self, **changes: Any) -> Config:
+        """Copy with some fields changed."""
+        return dataclasses.replace(self, **changes)
+
+
+PRESETS: dict[str, Config] = {
+    # Exactly the study's table (see the Config docstring for how batch/epochs are read).
+    "seed": Config(),
+    # Throughput preset: 4x the transitions per update with the same number of Adam steps
+    # per update (4 minibatches x 10 epochs), so 4x fewer gradient steps per env step and
+    # fewer, larger inference batches.  Not yet shown to reach the seed preset's score.
+    "fast": Config(num_envs=32, batch_size=4096, minibatch_size=1024),
+}
+
+
+def get_preset(name: str) -> Config:
+    """A fresh copy of the named preset; UsageError for an unknown name."""
+    try:
+        return dataclasses.replace(PRESETS[name])
+    except KeyError:
+        raise UsageError(
+            f"unknown preset {name!r}; choose one of {', '.join(sorted(PRESETS))}"
+        ) from None
