@@ -85,8 +85,7 @@ def load_checkpoint(
         ValueError,
     ) as exc:
         raise CheckpointError(
-            f"{p} is not a readable checkpoint (corrupt or truncated file?): "
-            f"{type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}"
+            f"{p} is not a readable checkpoint (corrupt or truncated file?) [{type(exc).__name__}]"
         ) from None
     if not isinstance(payload, dict) or any(k not in payload for k in REQUIRED_KEYS):
         raise CheckpointError(f"{p} is not an agents checkpoint (missing fields)")
@@ -98,9 +97,8 @@ def load_checkpoint(
     if env_id is not None and payload["env_id"] != env_id:
         raise CheckpointError(f"{p} was trained on {payload['env_id']!r}, not {env_id!r}")
     if architecture is not None and payload["architecture"] != architecture:
-        raise CheckpointError(
-            f"{p} holds another architecture: {describe_mismatch(payload['architecture'], architecture)}"
-        )
+        diff = describe_mismatch(payload["architecture"], architecture)
+        raise CheckpointError(f"{p} holds another architecture: {diff}")
     return payload
 
 

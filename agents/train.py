@@ -131,7 +131,7 @@ def build_agent(cfg: Config, obs_dim: int, act_dim: int) -> Agent:
 
 
 def _rng_state(sampler: torch.Generator, mb_rng: np.random.Generator) -> dict[str, Any]:
-    np_state = np.random.get_state()
+    np_state = np.random.get_state()  # noqa: NPY002 -- saved for third-party code using it
     return {
         "python": random.getstate(),
         "numpy": (np_state[0], np_state[1].tolist(), *np_state[2:]),
@@ -146,7 +146,7 @@ def _set_rng_state(
 ) -> None:
     random.setstate(state["python"])
     name, key, *rest = state["numpy"]
-    np.random.set_state((name, np.asarray(key, np.uint32), *rest))
+    np.random.set_state((name, np.asarray(key, np.uint32), *rest))  # noqa: NPY002
     torch.set_rng_state(state["torch"])
     sampler.set_state(state["sampler"])
     mb_rng.bit_generator.state = state["minibatch"]
@@ -207,7 +207,7 @@ def train(
 
     torch.set_num_threads(cfg.torch_threads)  # on purpose: see Config.torch_threads
     random.seed(cfg.seed)
-    np.random.seed(cfg.seed % 2**32)
+    np.random.seed(cfg.seed % 2**32)  # noqa: NPY002 -- we use own Generators; this is for others
     torch.manual_seed(cfg.seed)
     sampler = torch.Generator().manual_seed(cfg.seed + 1)
     mb_rng = np.random.default_rng([cfg.seed, 2])

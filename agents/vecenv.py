@@ -23,6 +23,7 @@ Contract the rest of ``agents`` relies on (a native batched vector env must keep
 
 from __future__ import annotations
 
+import contextlib
 from typing import Any
 
 import gymnasium as gym
@@ -33,10 +34,8 @@ from agents.errors import UsageError
 
 def register_envs() -> None:
     """Import ``bipedal_mj`` if it is installed, so that ``PlanarBiped-v0`` is registered."""
-    try:
+    with contextlib.suppress(ImportError):
         import bipedal_mj  # noqa: F401
-    except ImportError:
-        pass
 
 
 def check_env_id(env_id: str) -> gym.envs.registration.EnvSpec:

@@ -1,0 +1,253 @@
+"""Command line: ``python -m agents train|evaluate|record|plot|demo``.
+
+User errors (bad arguments, unknown env or preset, missing or mismatched checkpoint) print
+one ``error: ...`` line and exit non-zero; they never show a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+from agents.config import ALGOS, ICM_VARIANTS, PRESETS
+from agents.errors import AgentsError, UsageError
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
+    if value <= 0:
+        raise argparse.ArgumentTypeError(f"must be positive, got {value}")
+    return value
+
+
+def _non_negative_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0, got {value}")
+    return value
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="python -m agents", description=__doc__.splitlines()[0])
+    sub = p.add_subparsers(dest="command", required=True)
+
+    t = sub.add_parser("train", help="train a PPO / PPO+ICM agent")
+    t.add_argument("--algo", choices=ALGOS, default=None, help="default ppo")
+    t.add_argument("--env", default=None, help="Gymnasium env id (default PlanarBiped-v0)")
+    t.add_argument("--preset", default="seed", help=f"one of {', '.join(PRESETS)}")
+    t.add_argument(
+        "--steps",
+        type=_positive_int,
+        default=None,
+        help="total env steps (default: the preset's; with --resume: new total)",
+    )
+    t.add_argument("--seed", type=int, default=None)
+    t.add_argument("--num-envs", type=_positive_int, default=None)
+    t.add_argument(
+        "--icm-variant",
+        choices=ICM_VARIANTS,
+        default=None,
+        help="ppo-icm only: forward (the study's) or pathak (full ICM)",
+    )
+    t.add_argument("--torch-threads", type=_positive_int, default=None)
+    t.add_argument(
+        "--checkpoint-every",
+        type=_non_negative_float,
+        default=None,
+        metavar="SECONDS",
+        help="periodic checkpoint interval (default 60)",
+    )
+    t.add_argument("--out", default=None, help="run directory (default runs/ALGO_ENV_seedS)")
+    t.add_argument(
+        "--resume",
+        default=None,
+        metavar="RUN",
+        help="continue the run in this directory from its last checkpoint",
+    )
+    t.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+
+    e = sub.add_parser("evaluate", help="the study's test table for a checkpoint")
+    e.add_argument("checkpoint", help="checkpoint file or run directory")
+    e.add_argument("--episodes", type=_positive_int, default=1000)
+    e.add_argument(
+        "--stochastic", action="store_true", help="sample actions (default: mean action)"
+    )
+    e.add_argument("--seed", type=int, default=1000)
+    e.add_argument("--num-envs", type=_positive_int, default=16)
+    e.add_argument("--env", default=None, help="evaluate on another env with the same spaces")
+    e.add_argument("--json", default=None, metavar="PATH", help="also write results as JSON")
+
+    r = sub.add_parser("record", help="headless MP4 of the policy walking")
+    r.add_argument("checkpoint", help="checkpoint file or run directory")
+    r.add_argument("--out", default="walk.mp4")
+    r.add_argument("--seed", type=int, default=0)
+    r.add_argument("--max-steps", type=_positive_int, default=None)
+    r.add_argument("--stochastic", action="store_true")
+    r.add_argument("--env", default=None)
+
+    pl = sub.add_parser("plot", help="training figures of one or more runs as PNG")
+    pl.add_argument("runs", nargs="+", help="run directories")
+    pl.add_argument("--out", default="training.png")
+    pl.add_argument("--smooth", type=_positive_int, default=100, help="window in episodes")
+
+    d = sub.add_parser("demo", help="short training run, then evaluation table and video")
+    d.add_argument("--algo", choices=ALGOS, default="ppo")
+    d.add_argument("--env", default="PlanarBiped-v0")
+    d.add_argument("--steps", type=_positive_int, default=100_000)
+    d.add_argument("--episodes", type=_positive_int, default=100)
+    d.add_argument("--seed", type=int, default=0)
+    d.add_argument("--out", default="runs/demo")
+    d.add_argument("--video", default=None, help="default OUT/walk.mp4")
+    return p
+
+
+def cmd_train(args: argparse.Namespace) -> int:
+    from agents.config import get_preset
+    from agents.train import train
+    from agents.vecenv import check_env_id
+
+    if args.resume is not None:
+        run = Path(args.resume)
+        fixed = [
+            name
+            for name in (
+                "algo",
+                "env",
+                "seed",
+                "num_envs",
+                "icm_variant",
+                "torch_threads",
+                "checkpoint_every",
+                "out",
+            )
+            if getattr(args, name) is not None
+        ]
+        if fixed:
+            raise UsageError(
+                f"--resume continues the saved config; drop "
+                f"{', '.join('--' + n.replace('_', '-') for n in fixed)}"
+            )
+        if not run.is_dir():
+            raise UsageError(f"--resume: no run directory {run}")
+        from agents.checkpoint import load_checkpoint
+
+        saved = load_checkpoint(run)["config"]
+        steps = args.steps if args.steps is not None else saved["total_steps"]
+        train(
+            get_preset("seed").replace(total_steps=steps),
+            run,
+            resume=True,
+            progress=not args.no_progress,
+        )
+        return 0
+
+    cfg = get_preset(args.preset)
+    changes = {
+        "algo": args.algo,
+        "env_id": args.env,
+        "total_steps": args.steps,
+        "seed": args.seed,
+        "num_envs": args.num_envs,
+        "icm_variant": args.icm_variant,
+        "torch_threads": args.torch_threads,
+        "checkpoint_every": args.checkpoint_every,
+    }
+    cfg = cfg.replace(**{k: v for k, v in changes.items() if v is not None}).validate()
+    check_env_id(cfg.env_id)
+    out = Path(args.out or f"runs/{cfg.algo}_{cfg.env_id}_seed{cfg.seed}")
+    train(cfg, out, progress=not args.no_progress)
+    return 0
+
+
+def cmd_evaluate(args: argparse.Namespace) -> int:
+    from agents.evaluate import evaluate, format_table
+
+    result = evaluate(
+        args.checkpoint,
+        args.episodes,
+        stochastic=args.stochastic,
+        seed=args.seed,
+        num_envs=args.num_envs,
+        env_id=args.env,
+        json_out=args.json,
+    )
+    print(format_table(result, str(args.checkpoint)))
+    return 0
+
+
+def cmd_record(args: argparse.Namespace) -> int:
+    from agents.record import record
+
+    frames = record(
+        args.checkpoint,
+        args.out,
+        seed=args.seed,
+        max_steps=args.max_steps,
+        stochastic=args.stochastic,
+        env_id=args.env,
+    )
+    print(f"wrote {frames} frames to {args.out}")
+    return 0
+
+
+def cmd_plot(args: argparse.Namespace) -> int:
+    from agents.plot import plot_runs
+
+    print(f"wrote {plot_runs(args.runs, args.out, args.smooth)}")
+    return 0
+
+
+def cmd_demo(args: argparse.Namespace) -> int:
+    """The README main job: train briefly, print the evaluation table, write a video."""
+    from agents.config import get_preset
+    from agents.evaluate import evaluate, format_table
+    from agents.record import record
+    from agents.train import train
+    from agents.vecenv import check_env_id
+
+    check_env_id(args.env)
+    out = Path(args.out)
+    cfg = get_preset("seed").replace(
+        algo=args.algo, env_id=args.env, total_steps=args.steps, seed=args.seed
+    )
+    resume = (out / "checkpoint.pt").exists()
+    train(cfg, out, resume=resume, progress=sys.stderr.isatty())
+    print(format_table(evaluate(out, args.episodes), str(out)))
+    video = args.video or str(out / "walk.mp4")
+    print(f"wrote {record(out, video, seed=args.seed)} frames to {video}")
+    return 0
+
+
+COMMANDS = {
+    "train": cmd_train,
+    "evaluate": cmd_evaluate,
+    "record": cmd_record,
+    "plot": cmd_plot,
+    "demo": cmd_demo,
+}
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run one command; returns the exit status (argparse errors exit 2 by themselves)."""
+    args = build_parser().parse_args(argv)
+    try:
+        return COMMANDS[args.command](args)
+    except AgentsError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2 if isinstance(exc, UsageError) else 1
+    except OSError as exc:  # unwritable --out and the like
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print(
+            "interrupted; `train --resume RUN` continues from the last checkpoint", file=sys.stderr
+        )
+        return 130

@@ -1,0 +1,187 @@
+"""The study's test: N episodes with a frozen policy, and its table.
+
+Episode ``g`` (0-based, in the order of the table) always starts from the env seed derived
+from (seed, g) (see ``agents.vecenv``), so with the deterministic policy the result does not
+depend on ``--num-envs``.  Each env slot i plays episodes i, i + N, i + 2N, ...; taking the
+first ``episodes`` that *finish* instead would over-count short (fallen) episodes.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from agents.checkpoint import load_checkpoint, load_module_state, resolve
+from agents.config import Config
+from agents.errors import UsageError
+from agents.networks import Actor
+from agents.normalizer import IdentityNormalizer, RunningNormalizer
+from agents.vecenv import check_env_id, check_spaces, fell, make_vector_env
+
+SOLVED_SCORE = 300.0
+SOLVED_WINDOW = 100
+
+
+class Policy:
+    """Actor + frozen observation statistics as a callable: obs -> action in [-1, 1].
+
+    Accepts one observation (obs_dim,) or a batch (n, obs_dim).  Deterministic = the mean
+    action mu(s); stochastic = mu + sigma * z with its own seeded generator.
+    """
+
+    def __init__(
+        self, actor: Actor, normalizer: RunningNormalizer, deterministic: bool = True, seed: int = 0
+    ) -> None:
+        self.actor = actor.eval()
+        self.normalizer = normalizer
+        self.normalizer.frozen = True  # evaluation must not move the statistics
+        self.deterministic = deterministic
+        self.generator = torch.Generator().manual_seed(seed)
+
+    @torch.no_grad()
+    def __call__(self, obs: np.ndarray) -> np.ndarray:
+        x = torch.from_numpy(self.normalizer.normalize(np.asarray(obs, np.float32)))
+        mu = self.actor(x)
+        if not self.deterministic:
+            mu = mu + torch.exp(self.actor.log_std) * torch.randn(
+                mu.shape, generator=self.generator
+            )
+        return np.clip(mu.numpy(), -1.0, 1.0)
+
+
+def load_policy(path: str | Path, deterministic: bool = True, seed: int = 0) -> tuple[Policy, dict]:
+    """Policy from a checkpoint file or run directory, and the checkpoint's payload."""
+    payload = load_checkpoint(path)
+    cfg = Config.from_dict(payload["config"])
+    arch = payload["architecture"]
+    actor = Actor(arch["obs_dim"], arch["act_dim"], cfg.actor_hidden, cfg.log_std_init)
+    load_module_state(actor, payload["actor"], "actor")
+    norm_cls = RunningNormalizer if cfg.normalize_obs else IdentityNormalizer
+    normalizer = norm_cls((arch["obs_dim"],), cfg.obs_clip)
+    normalizer.load_state_dict(payload["normalizer"])
+    return Policy(actor, normalizer, deterministic, seed), payload
+
+
+@dataclass
+class EvalResult:
+    """Per-episode returns and falls, in episode order."""
+
+    env_id: str
+    deterministic: bool
+    seed: int
+    returns: list[float]
+    lengths: list[int]
+    fallen: list[bool]
+
+    @property
+    def first_window_mean(self) -> float:
+        """Mean of the first 100 episodes (all, if fewer): the solved criterion used here."""
+        return float(np.mean(self.returns[:SOLVED_WINDOW]))
+
+    @property
+    def best_window_mean(self) -> float:
+        """Best mean over any 100 consecutive episodes (all, if fewer)."""
+        r = np.asarray(self.returns, np.float64)
+        w = min(SOLVED_WINDOW, len(r))
+        c = np.concatenate([[0.0], np.cumsum(r)])
+        return float(np.max((c[w:] - c[:-w]) / w))
+
+    def summary(self) -> dict[str, float | int | bool | str]:
+        r = np.asarray(self.returns, np.float64)
+        return {
+            "env_id": self.env_id,
+            "policy": "deterministic" if self.deterministic else "stochastic",
+            "seed": self.seed,
+            "episodes": len(r),
+            "max": float(r.max()),
+            "average": float(r.mean()),
+            "min": float(r.min()),
+            "std": float(r.std()),
+            "passing_rate": 1.0 - float(np.mean(self.fallen)),
+            "first_100_mean": self.first_window_mean,
+            "best_100_mean": self.best_window_mean,
+            "solved": bool(len(r) >= SOLVED_WINDOW and self.first_window_mean >= SOLVED_SCORE),
+        }
+
+
+def run_episodes(
+    policy: Policy, env_id: str, episodes: int, seed: int = 1000, num_envs: int = 16
+) -> EvalResult:
+    """Play ``episodes`` episodes on a vector env, batched over ``num_envs``."""
+    if episodes <= 0 or num_envs <= 0:
+        raise UsageError("episodes and num_envs must be positive")
+    num_envs = min(num_envs, episodes)
+    envs = make_vector_env(env_id, num_envs, seed)
+    try:
+        check_spaces(envs)
+        obs, _ = envs.reset()
+        returns = np.full(episodes, np.nan)
+        lengths = np.zeros(episodes, np.int64)
+        fallen = np.zeros(episodes, bool)
+        ep_ret = np.zeros(num_envs)
+        ep_len = np.zeros(num_envs, np.int64)
+        k = np.zeros(num_envs, np.int64)  # episodes finished per slot
+        done_count = 0
+        while done_count < episodes:
+            obs, reward, term, trunc, info = envs.step(policy(obs))
+            ep_ret += reward
+            ep_len += 1
+            for i in np.flatnonzero(np.logical_or(term, trunc)):
+                g = i + k[i] * num_envs
+                if g < episodes:
+                    returns[g], lengths[g] = ep_ret[i], ep_len[i]
+                    fallen[g] = fell(info, int(i), float(reward[i]), bool(term[i]))
+                    done_count += 1
+                k[i] += 1
+                ep_ret[i], ep_len[i] = 0.0, 0
+    finally:
+        envs.close()
+    return EvalResult(
+        env_id, policy.deterministic, seed, returns.tolist(), lengths.tolist(), fallen.tolist()
+    )
+
+
+def format_table(result: EvalResult, source: str = "") -> str:
+    """The study's table (Markdown) plus a line stating the solved criterion."""
+    s = result.summary()
+    head = f"evaluation of {source} " if source else "evaluation "
+    lines = [
+        f"{head}on {s['env_id']} ({s['policy']} policy, seed {s['seed']})",
+        "",
+        "| episodes | max | average | min | std | passing rate | solved |",
+        "|---|---|---|---|---|---|---|",
+        f"| {s['episodes']} | {s['max']:.1f} | {s['average']:.1f} | {s['min']:.1f} | "
+        f"{s['std']:.1f} | {s['passing_rate']:.3f} | {'yes' if s['solved'] else 'no'} |",
+        "",
+        f"solved = average of the first {SOLVED_WINDOW} episodes >= {SOLVED_SCORE:.0f} "
+        f"(it is {s['first_100_mean']:.1f}); best {SOLVED_WINDOW}-episode window "
+        f"{s['best_100_mean']:.1f}; overall average {s['average']:.1f}; passing = did not fall",
+    ]
+    return "\n".join(lines)
+
+
+def evaluate(
+    path: str | Path,
+    episodes: int = 1000,
+    *,
+    stochastic: bool = False,
+    seed: int = 1000,
+    num_envs: int = 16,
+    env_id: str | None = None,
+    json_out: str | Path | None = None,
+    torch_threads: int = 1,
+) -> EvalResult:
+    """Evaluate a checkpoint (or run dir); ``env_id`` overrides the env it was trained on."""
+    torch.set_num_threads(torch_threads)
+    policy, payload = load_policy(path, deterministic=not stochastic, seed=seed)
+    env_id = env_id or payload["env_id"]
+    check_env_id(env_id)
+    result = run_episodes(policy, env_id, episodes, seed, num_envs)
+    if json_out is not None:
+        data = {**result.summary(), "checkpoint": str(resolve(path)), **asdict(result)}
+        Path(json_out).write_text(json.dumps(data, indent=1) + "\n")
+    return result

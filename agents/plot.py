@@ -1,0 +1,82 @@
+"""`python -m agents plot RUN...`: the study's training figures as one PNG.
+
+Reads each run's ``episodes.csv`` (score per episode) and ``updates.csv`` (per-update means
+of entropy, value, value target, advantage, drawn at the episode count reached by that
+update), so it needs no TensorBoard parsing.
+"""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import numpy as np
+
+from agents.errors import UsageError
+
+
+def _read(path: Path) -> dict[str, np.ndarray]:
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    if not rows:
+        return {}
+    return {
+        k: np.array([float(r[k]) if r[k] not in ("", "nan") else np.nan for r in rows])
+        for k in rows[0]
+    }
+
+
+def smooth(x: np.ndarray, window: int) -> np.ndarray:
+    """Trailing moving average (shorter window at the start)."""
+    c = np.concatenate([[0.0], np.cumsum(x)])
+    idx = np.arange(1, len(x) + 1)
+    lo = np.maximum(idx - window, 0)
+    return (c[idx] - c[lo]) / (idx - lo)
+
+
+def plot_runs(runs: list[str | Path], out: str | Path, smooth_window: int = 100) -> Path:
+    """Draw score (raw + smoothed), entropy, value, value target, advantage, fall rate."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    data = []
+    for run in runs:
+        run = Path(run)
+        ep_path, up_path = run / "episodes.csv", run / "updates.csv"
+        if not ep_path.exists() or not up_path.exists():
+            raise UsageError(f"{run} is not a run directory (no episodes.csv / updates.csv)")
+        data.append((run.name or str(run), _read(ep_path), _read(up_path)))
+    fig, axes = plt.subplots(3, 2, figsize=(12, 10), sharex=True)
+    panels = [
+        ("score", None),
+        ("fall rate (smoothed)", None),
+        ("entropy", "entropy"),
+        ("value", "value"),
+        ("value target", "value_target"),
+        ("advantage", "advantage"),
+    ]
+    for color, (name, eps, ups) in zip(
+        plt.rcParams["axes.prop_cycle"].by_key()["color"] * 10, data, strict=False
+    ):
+        if eps:
+            x = eps["episode"]
+            axes[0, 0].plot(x, eps["return"], color=color, alpha=0.25, lw=0.6)
+            axes[0, 0].plot(x, smooth(eps["return"], smooth_window), color=color, label=name)
+            axes[0, 1].plot(x, smooth(eps["fallen"], smooth_window), color=color, label=name)
+        if ups:
+            for ax, (_title, key) in zip(axes.flat[2:], panels[2:], strict=True):
+                ax.plot(ups["episodes"], ups[key], color=color, label=name)
+    for ax, (title, _key) in zip(axes.flat, panels, strict=True):
+        ax.set_title(title)
+        ax.grid(alpha=0.3)
+    for ax in axes[-1]:
+        ax.set_xlabel("training episode")
+    axes[0, 0].legend(fontsize="small")
+    fig.suptitle(f"training curves (smoothing window {smooth_window} episodes)")
+    fig.tight_layout()
+    out = Path(out)
+    fig.savefig(out, dpi=100)
+    plt.close(fig)
+    return out
