@@ -1,0 +1,255 @@
+"""Integration tests: training runs, resume, determinism, evaluation, CLI errors."""
+
+import csv
+import json
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import torch
+
+from agents.checkpoint import load_checkpoint, load_module_state
+from agents.cli import main
+from agents.config import get_preset
+from agents.errors import CheckpointError, UsageError
+from agents.networks import Actor, Critic
+from agents.normalizer import RunningNormalizer
+from agents.rollout import RolloutBuffer, RolloutCollector
+from agents.train import train
+from agents.vecenv import make_vector_env, register_envs
+
+torch.set_num_threads(1)
+
+
+def _env_id() -> str:
+    """PlanarBiped-v0 once the env package provides it, BipedalWalker-v3 until then."""
+    register_envs()
+    try:
+        gym.spec("PlanarBiped-v0")
+        return "PlanarBiped-v0"
+    except gym.error.Error:
+        return "BipedalWalker-v3"
+
+
+ENV = _env_id()
+
+
+def _cfg(**changes):
+    return get_preset("seed").replace(env_id=ENV, **changes)
+
+
+def _params(run_dir) -> dict[str, torch.Tensor]:
+    payload = load_checkpoint(run_dir)
+    out = {f"actor.{k}": v for k, v in payload["actor"].items()}
+    out.update({f"critic.{k}": v for k, v in payload["critic"].items()})
+    if payload["icm"] is not None:
+        out.update({f"icm.{k}": v for k, v in payload["icm"].items()})
+    return out
+
+
+def _episodes(run_dir) -> list[tuple]:
+    with open(run_dir / "episodes.csv", newline="") as f:
+        return [
+            (r["episode"], r["global_step"], r["return"], r["length"]) for r in csv.DictReader(f)
+        ]
+
+
+@pytest.mark.parametrize("algo", ["ppo", "ppo-icm"])
+def test_cli_training_smoke_run(tmp_path, algo, capsys):
+    out = tmp_path / "run"
+    rc = main(
+        [
+            "train",
+            "--algo",
+            algo,
+            "--env",
+            ENV,
+            "--steps",
+            "3000",
+            "--seed",
+            "1",
+            "--out",
+            str(out),
+            "--no-progress",
+        ]
+    )
+    assert rc == 0
+    names = {p.name for p in out.iterdir()}
+    assert {"config.json", "checkpoint.pt", "episodes.csv", "updates.csv"} <= names
+    assert any(n.startswith("events.out.tfevents") for n in names)
+    config = json.loads((out / "config.json").read_text())
+    assert config["algo"] == algo and config["env_id"] == ENV and config["gamma"] == 0.95
+    payload = load_checkpoint(out)
+    assert payload["counters"]["global_step"] == 3072  # rounded up to whole 1024-step updates
+    assert payload["counters"]["updates"] == 3
+    with open(out / "updates.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert len(rows) == 3 and all(np.isfinite(float(r["value_loss"])) for r in rows)
+    if algo == "ppo-icm":
+        assert float(rows[-1]["intrinsic_reward"]) > 0 and payload["icm"] is not None
+    assert "steps/s" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("algo", ["ppo", "ppo-icm"])
+def test_resume_equals_uninterrupted(tmp_path, algo):
+    cfg = _cfg(
+        algo=algo, icm_variant="pathak" if algo == "ppo-icm" else "forward", total_steps=4096
+    )
+    train(cfg, tmp_path / "straight", progress=False)
+    train(cfg.replace(total_steps=2048), tmp_path / "split", progress=False)
+    mid = _params(tmp_path / "split")
+    train(cfg, tmp_path / "split", resume=True, progress=False)
+    a, b = _params(tmp_path / "straight"), _params(tmp_path / "split")
+    assert a.keys() == b.keys()
+    for k in a:
+        assert torch.equal(a[k], b[k]), k
+    assert any(not torch.equal(a[k], mid[k]) for k in a)  # the resumed half did train
+    assert _episodes(tmp_path / "straight") == _episodes(tmp_path / "split")
+
+
+def test_same_seed_same_result_other_seed_differs(tmp_path):
+    train(_cfg(total_steps=2048, seed=3), tmp_path / "a", progress=False)
+    train(_cfg(total_steps=2048, seed=3), tmp_path / "b", progress=False)
+    train(_cfg(total_steps=2048, seed=4), tmp_path / "c", progress=False)
+    a, b, c = (_params(tmp_path / n) for n in "abc")
+    assert all(torch.equal(a[k], b[k]) for k in a)
+    assert not all(torch.equal(a[k], c[k]) for k in a)
+    assert _episodes(tmp_path / "a") == _episodes(tmp_path / "b")
+
+
+def test_truncation_bootstraps_from_final_obs_value():
+    # Short time limit, so episodes are cut (truncated) inside the rollout.
+    envs = make_vector_env(ENV, 2, seed=0)
+    envs.close()
+    env_id = "AgentsTestShort-v0"
+    if env_id not in gym.registry:
+        gym.register(env_id, entry_point=gym.spec(ENV).entry_point, max_episode_steps=5)
+    envs = make_vector_env(env_id, 2, seed=0)
+    torch.manual_seed(0)
+    actor, critic = Actor(24, 4), Critic(24)
+    with torch.no_grad():
+        actor.log_std.fill_(-5.0)  # small noise: no falls within 5 steps
+    norm = RunningNormalizer((24,))
+    col = RolloutCollector(envs, actor, critic, norm, torch.Generator().manual_seed(0))
+    col.reset()
+    buf = RolloutBuffer(8, 2, 24, 4)
+    col.collect(buf, 0)
+    envs.close()
+    assert buf.truncated[4].all() and not buf.terminated.any()
+    with torch.no_grad():
+        v_final = critic(torch.from_numpy(buf.next_obs[4])).numpy()
+    np.testing.assert_allclose(buf.next_values[4], v_final, rtol=1e-6)
+    assert not np.allclose(buf.next_values[4], buf.values[5])  # not the reset obs' value
+    np.testing.assert_array_equal(buf.next_values[:4], buf.values[1:5])
+
+
+def test_evaluate_prints_table(tmp_path, capsys):
+    train(_cfg(total_steps=1024), tmp_path / "run", progress=False)
+    rc = main(
+        [
+            "evaluate",
+            str(tmp_path / "run"),
+            "--episodes",
+            "6",
+            "--num-envs",
+            "3",
+            "--json",
+            str(tmp_path / "eval.json"),
+        ]
+    )
+    out = capsys.readouterr().out
+    assert rc == 0
+    assert "| episodes | max | average | min | std | passing rate | solved |" in out
+    assert "| 6 |" in out and "first 100 episodes" in out
+    result = json.loads((tmp_path / "eval.json").read_text())
+    assert result["episodes"] == 6 and len(result["returns"]) == 6
+    assert result["max"] >= result["average"] >= result["min"]
+    assert result["passing_rate"] == 1.0 - np.mean(result["fallen"])
+    # Deterministic policy + per-episode seeds: the number of envs does not change results.
+    main(
+        [
+            "evaluate",
+            str(tmp_path / "run"),
+            "--episodes",
+            "6",
+            "--num-envs",
+            "2",
+            "--json",
+            str(tmp_path / "eval2.json"),
+        ]
+    )
+    assert json.loads((tmp_path / "eval2.json").read_text())["returns"] == result["returns"]
+
+
+@pytest.fixture(scope="module")
+def trained_run(tmp_path_factory):
+    run = tmp_path_factory.mktemp("trained") / "run"
+    train(_cfg(total_steps=1024), run, progress=False)
+    return run
+
+
+def test_missing_and_corrupt_checkpoints(tmp_path, trained_run):
+    with pytest.raises(CheckpointError, match="not found"):
+        load_checkpoint(tmp_path / "nope.pt")
+    with pytest.raises(CheckpointError, match="no checkpoint.pt"):
+        load_checkpoint(tmp_path)
+    (tmp_path / "garbage.pt").write_bytes(b"not a checkpoint at all")
+    with pytest.raises(CheckpointError, match="corrupt"):
+        load_checkpoint(tmp_path / "garbage.pt")
+    data = (trained_run / "checkpoint.pt").read_bytes()
+    (tmp_path / "truncated.pt").write_bytes(data[: len(data) // 2])
+    with pytest.raises(CheckpointError, match="corrupt"):
+        load_checkpoint(tmp_path / "truncated.pt")
+    torch.save({"hello": 1}, tmp_path / "other.pt")
+    with pytest.raises(CheckpointError, match="not an agents checkpoint"):
+        load_checkpoint(tmp_path / "other.pt")
+
+
+def test_mismatched_checkpoints(trained_run):
+    payload = load_checkpoint(trained_run)
+    with pytest.raises(CheckpointError, match="trained on"):
+        load_checkpoint(trained_run, env_id="Hopper-v5")
+    arch = dict(payload["architecture"], actor_hidden=[64, 64])
+    with pytest.raises(CheckpointError, match="another architecture: actor_hidden"):
+        load_checkpoint(trained_run, architecture=arch)
+    with pytest.raises(CheckpointError, match="does not fit"):
+        load_module_state(Actor(24, 4, (64, 64)), payload["actor"], "actor")
+
+
+def _run_cli(args, capsys):
+    try:
+        rc = main(args)
+    except SystemExit as exc:  # argparse's own usage errors
+        rc = exc.code
+    err = capsys.readouterr().err
+    return rc, err
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["train", "--env", "NoSuchEnv-v0", "--steps", "10"], "unknown environment id"),
+        (["train", "--steps", "0"], "must be positive"),
+        (["train", "--steps", "ten"], "not an integer"),
+        (["train", "--preset", "nope", "--env", ENV], "unknown preset"),
+        (["train", "--num-envs", "3", "--env", ENV], "multiple of num_envs"),
+        (["train", "--resume", "/no/such/run"], "no run directory"),
+        (["evaluate", "/no/such/checkpoint.pt"], "checkpoint not found"),
+        (["evaluate", "/no/such/dir/"], "checkpoint not found"),
+        (["record", "/no/such/checkpoint.pt"], "checkpoint not found"),
+        (["plot", "/no/such/run"], "not a run directory"),
+    ],
+)
+def test_bad_arguments_give_clear_errors(args, message, capsys):
+    rc, err = _run_cli(args, capsys)
+    assert rc != 0
+    assert message in err and "Traceback" not in err
+
+
+def test_train_refuses_existing_run_and_bad_resume_args(trained_run, capsys):
+    rc, err = _run_cli(["train", "--env", ENV, "--out", str(trained_run)], capsys)
+    assert rc == 2 and "--resume" in err
+    rc, err = _run_cli(["train", "--resume", str(trained_run), "--seed", "5"], capsys)
+    assert rc == 2 and "drop --seed" in err
+    with pytest.raises(UsageError):
+        get_preset("seed").replace(minibatch_size=1000).validate()
