@@ -1,0 +1,139 @@
+"""Procedural terrain, drawn exactly as Box2D's ``BipedalWalker._generate_terrain`` draws it.
+
+The generator makes the same calls on ``np_random`` in the same order as Box2D (terrain, then the
+clouds Box2D draws for its background), so one seed gives the same course and the same initial
+push on both environments. The result is pure geometry; ``bipedal_mj.model`` turns it into geoms.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from bipedal_mj.constants import (
+    SCALE,
+    TERRAIN_GRASS,
+    TERRAIN_HEIGHT,
+    TERRAIN_LENGTH,
+    TERRAIN_STARTPAD,
+    TERRAIN_STEP,
+)
+
+GRASS, STUMP, STAIRS, PIT = range(4)
+_N_STATES = 4  # Box2D's ``_STATES_``: integers(1, 4) picks STUMP, STAIRS or PIT
+
+
+@dataclass(frozen=True)
+class Terrain:
+    """A course: the ground polyline and the axis-aligned obstacle boxes of hardcore mode.
+
+    Attributes:
+        x: (TERRAIN_LENGTH,) polyline vertex x, increasing by TERRAIN_STEP.
+        y: (TERRAIN_LENGTH,) polyline vertex heights.
+        boxes: (n, 4) obstacles as (x_min, y_min, x_max, y_max): pit walls, stumps, stair steps.
+    """
+
+    x: np.ndarray
+    y: np.ndarray
+    boxes: np.ndarray
+
+    def height_at(self, x: float) -> float:
+        """Ground polyline height at ``x`` (ignores obstacle boxes)."""
+        return float(np.interp(x, self.x, self.y))
+
+
+def generate_terrain(
+    np_random: np.random.Generator, hardcore: bool = False, roughness: float = 1.0
+) -> Terrain:
+    """Draw a course from ``np_random`` exactly as Box2D does, then Box2D's cloud draws.
+
+    ``roughness`` scales the grass's random slope changes: 1.0 is Box2D's, 0.0 flat ground. The
+    draws are the same whatever it is, so the obstacles and the initial push stay the same.
+    """
+    state = GRASS
+    velocity = 0.0
+    y = TERRAIN_HEIGHT
+    counter = TERRAIN_STARTPAD
+    oneshot = False
+    xs: list[float] = []
+    ys: list[float] = []
+    boxes: list[tuple[float, float, float, float]] = []
+    stair_steps, stair_width, stair_height = 0, 0, 0
+    original_y = 0.0
+    for i in range(TERRAIN_LENGTH):
+        x = i * TERRAIN_STEP
+        xs.append(x)
+        if state == GRASS and not oneshot:
+            velocity = 0.8 * velocity + 0.01 * np.sign(TERRAIN_HEIGHT - y)
+            if i > TERRAIN_STARTPAD:
+                velocity += roughness * np_random.uniform(-1, 1) / SCALE
+            y += velocity
+        elif state == PIT and oneshot:
+            counter = np_random.integers(3, 5)
+            boxes.append((x, y - 4 * TERRAIN_STEP, x + TERRAIN_STEP, y))
+            shift = TERRAIN_STEP * counter
+            boxes.append((x + shift, y - 4 * TERRAIN_STEP, x + TERRAIN_STEP + shift, y))
+            counter += 2
+            original_y = y
+        elif state == PIT and not oneshot:
+            y = original_y
+            if counter > 1:
+                y -= 4 * TERRAIN_STEP
+        elif state == STUMP and oneshot:
+            counter = np_random.integers(1, 3)
+            boxes.append((x, y, x + counter * TERRAIN_STEP, y + counter * TERRAIN_STEP))
+        elif state == STAIRS and oneshot:
+            stair_height = +1 if np_random.random() > 0.5 else -1
+            stair_width = np_random.integers(4, 5)
+            stair_steps = np_random.integers(3, 5)
+            original_y = y
+            for s in range(stair_steps):
+                top = y + (s * stair_height) * TERRAIN_STEP
+                boxes.append(
+                    (
+                        x + (s * stair_width) * TERRAIN_STEP,
+                        top - TERRAIN_STEP,
+                        x + ((1 + s) * stair_width) * TERRAIN_STEP,
+                        top,
+                    )
+                )
+            counter = stair_steps * stair_width
+        elif state == STAIRS and not oneshot:
+            s = stair_steps * stair_width - counter - stair_height
+            n = s / stair_width
+            y = original_y + (n * stair_height) * TERRAIN_STEP
+        oneshot = False
+        ys.append(y)
+        counter -= 1
+        if counter == 0:
+            counter = np_random.integers(TERRAIN_GRASS // 2, TERRAIN_GRASS)
+            if state == GRASS and hardcore:
+                state = np_random.integers(1, _N_STATES)
+                oneshot = True
+            else:
+                state = GRASS
+                oneshot = True
+    _draw_clouds(np_random)
+    return Terrain(
+        x=np.asarray(xs, dtype=np.float64),
+        y=np.asarray(ys, dtype=np.float64),
+        boxes=np.asarray(boxes, dtype=np.float64).reshape(-1, 4),
+    )
+
+
+def _draw_clouds(np_random: np.random.Generator) -> None:
+    """Consume the draws of Box2D's ``_generate_clouds`` so the initial push matches Box2D's."""
+    for _ in range(TERRAIN_LENGTH // 20):
+        np_random.uniform(0, TERRAIN_LENGTH)
+        for _ in range(5):
+            np_random.uniform(0, 5 * TERRAIN_STEP)
+            np_random.uniform(0, 5 * TERRAIN_STEP)
+
+
+def max_obstacle_boxes() -> int:
+    """An upper bound on ``len(Terrain.boxes)`` in hardcore mode, to preallocate geoms."""
+    # The densest obstacle is a 4-step stair run: 4 boxes over >= 12 steps, then >= 5 grass
+    # steps. Stumps (1 box, >= 6 steps with grass) and pits (2 boxes, >= 10) are sparser.
+    steps_after_pad = TERRAIN_LENGTH - TERRAIN_STARTPAD
+    return 4 * (-(-steps_after_pad // (12 + TERRAIN_GRASS // 2)) + 1)

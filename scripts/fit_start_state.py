@@ -1,0 +1,76 @@
+"""Fit PlanarBiped's start state to the state Box2D's BipedalWalker-v3 has after its reset.
+
+Box2D spawns the legs 2*|LEG_DOWN| below their hip anchors with straight knees (outside the knee
+range) and its position solver snaps them together over the step inside reset() and the first
+step() after it, while the hull's random push acts; only from then on do the joints' angles move
+at their speeds. PlanarBiped starts from that settled state (Box2D's after reset and one step of
+zero action) instead of replaying the snap: each coordinate is fitted as a + b * push over many
+seeds, and written to envs/box2d_start_state.json.
+
+    python scripts/fit_start_state.py [--seeds 200]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+import gymnasium as gym
+import numpy as np
+from gymnasium.utils import seeding
+
+from bipedal_mj.constants import INIT_X, INIT_Y, INITIAL_RANDOM
+from bipedal_mj.start_state import START_STATE_FILE, StartState
+from bipedal_mj.terrain import generate_terrain
+
+HULL_COM = np.array([-0.020036, -0.005647])  # polygon centroid in the hull frame
+
+
+def box2d_state(env) -> tuple[np.ndarray, np.ndarray]:
+    """(qpos, qvel) of PlanarBiped's joints that reproduce the Box2D walker's current state."""
+    hull = env.hull
+    angle, omega = hull.angle, hull.angularVelocity
+    c, s = np.cos(angle), np.sin(angle)
+    r = np.array([c * HULL_COM[0] - s * HULL_COM[1], s * HULL_COM[0] + c * HULL_COM[1]])
+    v_com = np.array(hull.linearVelocity)
+    v_origin = v_com - omega * np.array([-r[1], r[0]])  # v_com = v_origin + omega x r
+    qpos = [hull.position[0] - INIT_X, hull.position[1] - INIT_Y, angle]
+    qvel = [v_origin[0], v_origin[1], omega]
+    qpos += [j.angle for j in env.joints]
+    qvel += [j.speed for j in env.joints]
+    return np.array(qpos), np.array(qvel)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seeds", type=int, default=200)
+    args = parser.parse_args()
+    env = gym.make("BipedalWalker-v3").unwrapped
+    pushes, states = [], []
+    for seed in range(args.seeds):
+        env.reset(seed=seed)
+        env.step(np.zeros(4))
+        rng, _ = seeding.np_random(seed)
+        generate_terrain(rng)  # same draws as Box2D's reset, so the next one is its push
+        pushes.append(rng.uniform(-INITIAL_RANDOM, INITIAL_RANDOM))
+        qpos, qvel = box2d_state(env)
+        states.append(np.concatenate([qpos, qvel]))
+    push, state = np.array(pushes), np.array(states)
+    design = np.stack([np.ones_like(push), push], axis=1)
+    coef, *_ = np.linalg.lstsq(design, state, rcond=None)
+    residual = np.abs(design @ coef - state).max(axis=0)
+    nq = len(qpos)
+    fit = StartState(
+        qpos0=coef[0, :nq].tolist(),
+        qpos_per_push=coef[1, :nq].tolist(),
+        qvel0=coef[0, nq:].tolist(),
+        qvel_per_push=coef[1, nq:].tolist(),
+        max_residual=float(residual.max()),
+        seeds=args.seeds,
+    )
+    START_STATE_FILE.write_text(json.dumps(fit.__dict__, indent=2) + "\n")
+    print(f"wrote {START_STATE_FILE}; largest residual of the linear fit: {residual.max():.2e}")
+
+
+if __name__ == "__main__":
+    main()
