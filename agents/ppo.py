@@ -46,14 +46,6 @@ class Batch:
     """True next (standardized) state, for the curiosity module."""
 
 
-def _step(opt: torch.optim.Optimizer, loss: torch.Tensor, params, max_grad_norm) -> None:
-    opt.zero_grad(set_to_none=True)
-    loss.backward()
-    if max_grad_norm is not None:
-        nn.utils.clip_grad_norm_(params, max_grad_norm)
-    opt.step()
-
-
 def ppo_update(
     cfg: Config,
     actor: Actor,
@@ -77,6 +69,13 @@ def ppo_update(
         env_actions = batch.actions.clamp(-1.0, 1.0)
     sums: dict[str, float] = {}
     count = 0
+    opts: list[torch.optim.Optimizer] = [actor_opt, critic_opt]
+    modules: list[nn.Module] = [actor, critic]
+    if icm is not None and icm_opt is not None:
+        opts.append(icm_opt)
+        modules.append(icm)
+    else:
+        icm = None
 
     def add(name: str, value: torch.Tensor) -> None:
         sums[name] = sums.get(name, 0.0) + float(value)
@@ -95,12 +94,21 @@ def ppo_update(
             ratio = torch.exp(logp - logp_old[idx])
             pg_loss = clipped_surrogate_loss(ratio, adv, cfg.clip_eps)
             entropy = gaussian_entropy(actor.log_std)
-            _step(
-                actor_opt, pg_loss - cfg.ent_coef * entropy, actor.parameters(), cfg.max_grad_norm
-            )
-
             v_loss = value_loss(critic(obs), batch.returns[idx])
-            _step(critic_opt, v_loss, critic.parameters(), cfg.max_grad_norm)
+            loss = pg_loss - cfg.ent_coef * entropy + v_loss
+            if icm is not None:
+                icm_loss, parts = icm.loss(obs, env_actions[idx], batch.next_obs[idx])
+                loss = loss + icm_loss
+            # One backward pass for all networks: their parameters are disjoint and their
+            # inputs are constants here, so each still gets exactly the gradient of its own
+            # loss, and each keeps its own Adam optimizer and learning rate.
+            for opt in opts:
+                opt.zero_grad(set_to_none=True)
+            loss.backward()
+            for opt, module in zip(opts, modules, strict=True):
+                if cfg.max_grad_norm is not None:
+                    nn.utils.clip_grad_norm_(module.parameters(), cfg.max_grad_norm)
+                opt.step()
 
             with torch.no_grad():
                 add("policy_loss", pg_loss)
@@ -113,11 +121,8 @@ def ppo_update(
                     ).mean(),
                 )
                 add("clip_fraction", ((ratio - 1.0).abs() > cfg.clip_eps).float().mean())
-
-            if icm is not None and icm_opt is not None:
-                icm_loss, parts = icm.loss(obs, env_actions[idx], batch.next_obs[idx])
-                _step(icm_opt, icm_loss, icm.parameters(), cfg.max_grad_norm)
-                for name, value in parts.items():
-                    add(name, value)
+                if icm is not None:
+                    for name, value in parts.items():
+                        add(name, value)
             count += 1
     return {name: total / count for name, total in sums.items()}

@@ -108,6 +108,11 @@ class Agent:
     icm_opt: torch.optim.Optimizer | None = None
 
 
+def _adam(module: torch.nn.Module, lr: float) -> torch.optim.Adam:
+    # foreach: one vectorized kernel per step instead of a Python loop over parameters.
+    return torch.optim.Adam(module.parameters(), lr, foreach=True)
+
+
 def build_agent(cfg: Config, obs_dim: int, act_dim: int) -> Agent:
     """Fresh networks (initialized from the torch global RNG) and Adam optimizers."""
     actor = Actor(obs_dim, act_dim, cfg.actor_hidden, cfg.log_std_init)
@@ -121,12 +126,12 @@ def build_agent(cfg: Config, obs_dim: int, act_dim: int) -> Agent:
         actor,
         critic,
         normalizer,
-        torch.optim.Adam(actor.parameters(), cfg.actor_lr),
-        torch.optim.Adam(critic.parameters(), cfg.critic_lr),
+        _adam(actor, cfg.actor_lr),
+        _adam(critic, cfg.critic_lr),
     )
     if cfg.algo == "ppo-icm":
         agent.icm = make_icm(cfg, obs_dim, act_dim)
-        agent.icm_opt = torch.optim.Adam(agent.icm.parameters(), cfg.icm_lr)
+        agent.icm_opt = _adam(agent.icm, cfg.icm_lr)
     return agent
 
 
