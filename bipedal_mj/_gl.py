@@ -1,4 +1,4 @@
-"""Picks MuJoCo's OpenGL backend before ``mujoco`` is first imported, so rendering works headless."""
+"""Picks MuJoCo's OpenGL backend before ``mujoco`` is imported, so rendering works headless."""
 
 from __future__ import annotations
 

@@ -50,7 +50,7 @@ class PlanarBipedEnv(gym.Env):
     | 6, 11 | knee 1, knee 2 angle + 1 | rad |
     | 7, 12 | knee 1, knee 2 speed | 1 / 6 |
     | 8, 13 | lower leg 1, 2 touches the ground | 0 or 1 |
-    | 14-23 | lidar, rays at 1.5 i / 10 rad from straight down toward the front | fraction of 160/30 |
+    | 14-23 | lidar, ray i at 1.5 i / 10 rad from straight down, forward | fraction of 160/30 |
 
     ## Rewards
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from bipedal_mj.constants import SCALE, TERRAIN_STEP, VIEWPORT_H, VIEWPORT_W
+from bipedal_mj.constants import LIDAR_RANGE, SCALE, TERRAIN_STEP, VIEWPORT_H, VIEWPORT_W
 from bipedal_mj.lidar import RAY_DIRECTIONS
 from bipedal_mj.physics import BipedPhysics
 from bipedal_mj.terrain import Terrain
@@ -16,7 +16,7 @@ SKY = (215 / 255, 215 / 255, 1.0, 1.0)
 GRASS = (76 / 255, 230 / 255, 76 / 255, 1.0)
 SOIL = (102 / 255, 153 / 255, 76 / 255, 1.0)
 OBSTACLE = (1.0, 1.0, 1.0, 1.0)
-LIDAR = (1.0, 0.0, 0.0, 1.0)
+LIDAR = (1.0, 0.0, 0.0, 0.5)
 
 _NO_GL_HELP = (
     "MuJoCo could not create an OpenGL context for offscreen rendering. On a machine without a "
@@ -60,9 +60,9 @@ class SideView:
             if x_max >= scroll and x_min <= scroll + VIEW_W:
                 self._add_box(scene, pos, size, rgba, quat)
         if self._draw_lidar and lidar is not None:
-            origin = np.array([x, -0.5, y])
+            origin = np.array([x, 0.5, y])  # behind the walker, as seen from the camera
             for direction, fraction in zip(RAY_DIRECTIONS, lidar, strict=True):
-                end = origin + direction * fraction * (160 / SCALE)
+                end = origin + direction * fraction * LIDAR_RANGE
                 self._add_line(scene, origin, end)
         return self._renderer.render()
 
@@ -90,7 +90,7 @@ class SideView:
         geom = scene.geoms[scene.ngeom]
         mujoco.mjv_initGeom(geom, mujoco.mjtGeom.mjGEOM_LINE, np.zeros(3), np.zeros(3),
                             np.eye(3).ravel(), np.asarray(LIDAR, dtype=np.float32))  # fmt: skip
-        mujoco.mjv_connector(geom, mujoco.mjtGeom.mjGEOM_LINE, 2.0, start, end)
+        mujoco.mjv_connector(geom, mujoco.mjtGeom.mjGEOM_LINE, 1.0, start, end)
         scene.ngeom += 1
 
 

@@ -23,7 +23,7 @@
 
   <visual>
     <global offwidth="1280" offheight="720"/>
-    <headlight ambient="0.6 0.6 0.6" diffuse="0.4 0.4 0.4" specular="0 0 0"/>
+    <headlight ambient="0.35 0.35 0.35" diffuse="0.55 0.55 0.55" specular="0 0 0"/>
   </visual>
 
   <asset>
@@ -34,8 +34,8 @@
       -1.0  0.15  0.3      0.2  0.15  0.3      1.1333  0.15  0.0333
        1.1333  0.15 -0.2667 -1.0  0.15 -0.2667"/>
     <material name="hull" rgba="0.5 0.2 0.9 1"/>
-    <material name="leg_1" rgba="0.7 0.4 0.6 1"/>
-    <material name="leg_2" rgba="0.5 0.2 0.4 1"/>
+    <material name="leg_1" rgba="0.7 0.4 0.6 1"/>  <!-- Box2D: (178, 101, 152) -->
+    <material name="leg_2" rgba="0.5 0.2 0.4 1"/>  <!-- Box2D: (128, 51, 102) -->
     <material name="grass" rgba="0.3 0.9 0.3 1"/>
     <material name="soil" rgba="0.4 0.6 0.3 1"/>
     <material name="obstacle" rgba="0.95 0.95 0.95 1"/>
@@ -77,7 +77,7 @@
   </default>
 
   <worldbody>
-    <light name="sun" directional="true" pos="0 -10 20" dir="0 1 -1" castshadow="false"/>
+    <!-- Lit by the headlight alone, so the flat side view shows flat colours. -->
     <!-- Follows the hull along the course like Box2D's scrolling view (the env moves it). -->
     <camera name="side" mode="fixed" projection="orthographic" fovy="13.3333"
             pos="10 -30 6.6667" xyaxes="1 0 0 0 0 1"/>

@@ -4,8 +4,8 @@ Box2D spawns the legs 2*|LEG_DOWN| below their hip anchors with straight knees (
 range) and its position solver snaps them together over the step inside reset() and the first
 step() after it, while the hull's random push acts; only from then on do the joints' angles move
 at their speeds. PlanarBiped starts from that settled state (Box2D's after reset and one step of
-zero action) instead of replaying the snap: each coordinate is fitted as a + b * push over many
-seeds, and written to envs/box2d_start_state.json.
+zero action) instead of replaying the snap: the settled state is tabulated against the push over
+many seeds (the snap is not linear in it) and written to envs/box2d_start_state.json.
 
     python scripts/fit_start_state.py [--seeds 200]
 """
@@ -43,7 +43,7 @@ def box2d_state(env) -> tuple[np.ndarray, np.ndarray]:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--seeds", type=int, default=200)
+    parser.add_argument("--seeds", type=int, default=400)
     args = parser.parse_args()
     env = gym.make("BipedalWalker-v3").unwrapped
     pushes, states = [], []
@@ -55,21 +55,14 @@ def main() -> None:
         pushes.append(rng.uniform(-INITIAL_RANDOM, INITIAL_RANDOM))
         qpos, qvel = box2d_state(env)
         states.append(np.concatenate([qpos, qvel]))
-    push, state = np.array(pushes), np.array(states)
-    design = np.stack([np.ones_like(push), push], axis=1)
-    coef, *_ = np.linalg.lstsq(design, state, rcond=None)
-    residual = np.abs(design @ coef - state).max(axis=0)
+    order = np.argsort(pushes)
+    push, state = np.array(pushes)[order], np.array(states)[order]
     nq = len(qpos)
-    fit = StartState(
-        qpos0=coef[0, :nq].tolist(),
-        qpos_per_push=coef[1, :nq].tolist(),
-        qvel0=coef[0, nq:].tolist(),
-        qvel_per_push=coef[1, nq:].tolist(),
-        max_residual=float(residual.max()),
-        seeds=args.seeds,
+    table = StartState(
+        push=push.tolist(), qpos=state[:, :nq].tolist(), qvel=state[:, nq:].tolist()
     )
-    START_STATE_FILE.write_text(json.dumps(fit.__dict__, indent=2) + "\n")
-    print(f"wrote {START_STATE_FILE}; largest residual of the linear fit: {residual.max():.2e}")
+    START_STATE_FILE.write_text(json.dumps(table.__dict__) + "\n")
+    print(f"wrote {START_STATE_FILE}: {len(push)} pushes in [{push[0]:.3f}, {push[-1]:.3f}]")
 
 
 if __name__ == "__main__":

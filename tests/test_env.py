@@ -1,0 +1,315 @@
+"""PlanarBiped-v0 against the BipedalWalker-v3 interface and the physics it claims."""
+
+import subprocess
+import sys
+import warnings
+
+import gymnasium as gym
+import mujoco
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+from bipedal_mj.constants import INIT_X, TERRAIN_END_X, TERRAIN_STEP
+from bipedal_mj.observation import OBS_NAMES
+from bipedal_mj.terrain import Terrain, generate_terrain
+from tests.conftest import requires_box2d
+
+ZERO = np.zeros(4, dtype=np.float32)
+
+
+def make(**kwargs) -> gym.Env:
+    return gym.make("PlanarBiped-v0", **kwargs)
+
+
+def rollout(env, seed, steps, actions=None):
+    obs, _ = env.reset(seed=seed)
+    rng = np.random.default_rng(seed)
+    out = [np.append(obs, 0.0)]
+    for t in range(steps):
+        a = rng.uniform(-1, 1, 4) if actions is None else actions[t]
+        obs, r, term, trunc, _ = env.step(a)
+        out.append(np.append(obs, r))
+        if term or trunc:
+            break
+    return out
+
+
+def test_check_env_passes_without_warnings():
+    env = make().unwrapped
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        check_env(env, skip_render_check=True)
+    messages = [str(w.message) for w in caught]
+    assert messages == [], messages
+
+
+def test_spaces_match_bipedal_walker():
+    env = make()
+    assert env.observation_space.shape == (24,)
+    assert env.observation_space.dtype == np.float32
+    assert env.action_space == gym.spaces.Box(-1, 1, (4,), np.float32)
+    assert env.spec.max_episode_steps == 1600
+    assert len(OBS_NAMES) == 24
+    hard = gym.make("PlanarBipedHardcore-v0")
+    assert hard.spec.max_episode_steps == 2000 and hard.unwrapped.hardcore
+
+
+def test_random_rollouts_stay_finite_and_in_bounds():
+    env = make()
+    space = env.observation_space
+    for seed in range(3):
+        for obs in rollout(env, seed, 400):
+            assert np.isfinite(obs).all()
+            assert space.contains(obs[:24].astype(np.float32)), obs
+
+
+def test_extreme_actions_never_diverge_or_warn():
+    env = make().unwrapped
+    rng = np.random.default_rng(0)
+    env.reset(seed=0)
+    for _ in range(5000):
+        obs, _, term, _, info = env.step(rng.choice([-1.0, 1.0], size=4))
+        assert np.isfinite(obs).all() and not info["diverged"]
+        if term:
+            env.reset()
+    warnings_raised = [w.number for w in env.physics.data.warning]
+    assert sum(warnings_raised) == 0, warnings_raised
+
+
+def test_same_seed_same_trajectory_different_seed_differs():
+    a = np.array(rollout(make(), 7, 200))
+    b = np.array(rollout(make(), 7, 200))
+    c = np.array(rollout(make(), 8, 200))
+    assert a.shape == b.shape and np.array_equal(a, b)
+    assert not np.array_equal(a[: len(c)], c[: len(a)])
+
+
+def test_reset_builds_new_terrain_without_new_model():
+    env = make().unwrapped
+    env.reset(seed=1)
+    model, first = env.physics.model, env.physics.terrain
+    env.reset(seed=2)
+    assert env.physics.model is model
+    assert not np.array_equal(first.y, env.physics.terrain.y)
+
+
+@pytest.mark.parametrize(
+    "joint, obs_angle, obs_speed", [(0, 4, 5), (1, 6, 7), (2, 9, 10), (3, 11, 12)]
+)
+@pytest.mark.parametrize("sign", [1.0, -1.0])
+def test_driving_a_joint_moves_its_own_angle(joint, obs_angle, obs_speed, sign):
+    env = make()
+    obs0, _ = env.reset(seed=0)
+    action = np.zeros(4, dtype=np.float32)
+    action[joint] = 0.6 * sign
+    obs, *_ = env.step(action)
+    obs, *_ = env.step(action)
+    assert np.sign(obs[obs_angle] - obs0[obs_angle]) == sign
+    assert np.sign(obs[obs_speed]) == sign
+
+
+def flat_course() -> Terrain:
+    x = np.arange(200) * TERRAIN_STEP
+    return Terrain(x=x, y=np.full(200, 10 / 3), boxes=np.zeros((0, 4)))
+
+
+def test_leg_contacts_read_ground_under_foot_and_not_when_raised():
+    env = make(terrain_roughness=0.0)
+    obs, _ = env.reset(seed=0)
+    for _ in range(40):  # settle on both feet
+        obs, *_ = env.step(ZERO)
+    assert obs[8] == 1.0 and obs[13] == 1.0
+    lift = np.array([0.0, 0.0, 1.0, -1.0], dtype=np.float32)  # swing leg 2 forward, fold its knee
+    for _ in range(12):
+        obs, *_ = env.step(lift)
+    assert obs[8] == 1.0 and obs[13] == 0.0
+
+
+def lidar_on(terrain: Terrain) -> np.ndarray:
+    env = make().unwrapped
+    env.reset(seed=0)
+    env.physics.reset(terrain, push=0.0)
+    return env.physics.lidar()
+
+
+def test_lidar_reads_less_over_a_step_up_and_one_into_a_pit():
+    flat = lidar_on(flat_course())
+    assert (flat < 1.0).all() or flat[-1] == 1.0
+    ahead = INIT_X + 1.0
+    step = flat_course()
+    step = Terrain(step.x, np.where(step.x > ahead, step.y + 1.0, step.y), step.boxes)
+    stepped = lidar_on(step)
+    assert (stepped <= flat + 1e-9).all() and (stepped < flat - 1e-3).any()
+    pit = flat_course()
+    pit = Terrain(pit.x, np.where(pit.x > INIT_X - 1.0, pit.y - 50.0, pit.y), pit.boxes)
+    # The walker stands on the lip; rays that leave it fall into the pit and see nothing.
+    pitted = lidar_on(Terrain(pit.x, pit.y, pit.boxes))
+    assert (pitted[3:] == 1.0).all()
+
+
+def test_signs_of_hull_angle_and_velocities():
+    env = make(terrain_roughness=0.0).unwrapped
+    env.reset(seed=0)
+    physics = env.physics
+    physics.data.qpos[2] = 0.2  # pitch the nose up (counter-clockwise)
+    physics.data.qvel[:3] = [1.0, 0.5, 0.3]
+    mujoco.mj_forward(physics.model, physics.data)
+    obs = env._observe()
+    assert obs[0] == pytest.approx(0.2)
+    assert obs[1] > 0 and obs[2] > 0 and obs[3] > 0
+
+
+def test_reward_terms_add_up_and_info_has_positions():
+    env = make()
+    env.reset(seed=3)
+    rng = np.random.default_rng(3)
+    for _ in range(200):
+        _, reward, term, trunc, info = env.step(rng.uniform(-1, 1, 4))
+        terms = [info[k] for k in ("reward_forward", "reward_angle", "reward_ctrl", "reward_fall")]
+        assert sum(terms) == reward
+        assert {"x_position", "x_velocity"} <= info.keys()
+        if term or trunc:
+            break
+
+
+def test_a_fall_costs_100_and_ends_the_episode():
+    env = make()
+    env.reset(seed=0)
+    for _ in range(1600):
+        _, reward, term, _, info = env.step(np.ones(4))  # both legs kick forward: on its back
+        if term:
+            break
+    assert term and info["fallen"] and reward == -100.0
+
+
+def test_time_limit_truncates_at_1600():
+    env = make()
+    env.reset(seed=0)
+    env.unwrapped.physics.model.opt.gravity[:] = 0  # nothing falls: only the limit can end it
+    steps, trunc = 0, False
+    while not trunc and steps < 2000:
+        _, _, term, trunc, _ = env.step(ZERO)
+        steps += 1
+        assert not term
+    assert steps == 1600 and trunc
+
+
+def test_reaching_the_end_terminates():
+    env = make()
+    env.reset(seed=0)
+    physics = env.unwrapped.physics
+    physics.data.qpos[0] = TERRAIN_END_X - INIT_X + 0.05
+    _, _, term, _, info = env.step(ZERO)
+    assert term and not info["fallen"]
+
+
+@pytest.mark.parametrize(
+    "bad, message",
+    [
+        (np.array([np.nan, 0, 0, 0]), "finite"),
+        (np.array([np.inf, 0, 0, 0]), "finite"),
+        (np.zeros(3), "shape"),
+        (np.zeros((2, 4)), "shape"),
+        ("walk", "4 numbers"),
+    ],
+)
+def test_bad_actions_raise_and_leave_the_state_alone(bad, message):
+    env = make().unwrapped
+    env.reset(seed=0)
+    before = (env.physics.data.qpos.copy(), env.physics.data.qvel.copy(), env.physics.data.time)
+    with pytest.raises(ValueError, match=message):
+        env.step(bad)
+    after = (env.physics.data.qpos, env.physics.data.qvel, env.physics.data.time)
+    assert np.array_equal(before[0], after[0]) and np.array_equal(before[1], after[1])
+    assert before[2] == after[2]
+
+
+def test_out_of_range_actions_are_clipped():
+    a, b = make(), make()
+    a.reset(seed=0)
+    b.reset(seed=0)
+    oa, ra, *_ = a.step(np.array([5.0, -3.0, 1.0, -1.0]))
+    ob, rb, *_ = b.step(np.array([1.0, -1.0, 1.0, -1.0]))
+    assert np.array_equal(oa, ob) and ra == rb
+
+
+def test_make_vec_and_namespaced_id():
+    envs = gym.make_vec("PlanarBiped-v0", num_envs=2)
+    obs, _ = envs.reset(seed=0)
+    assert obs.shape == (2, 24)
+    envs.close()
+    code = (
+        "import gymnasium as g; e = g.make('bipedal_mj:PlanarBiped-v0'); "
+        "print(e.reset(seed=0)[0].shape)"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert "(24,)" in out.stdout
+
+
+def test_unknown_env_id_is_a_clear_error():
+    with pytest.raises(gym.error.Error, match="PlanarBiped"):
+        gym.make("PlanarBiped-v9")
+
+
+def test_hardcore_course_has_obstacles_and_runs():
+    env = gym.make("PlanarBipedHardcore-v0")
+    env.reset(seed=0)
+    assert len(env.unwrapped.physics.terrain.boxes) > 0
+    for _ in range(100):
+        obs, _, term, trunc, _ = env.step(env.action_space.sample())
+        assert np.isfinite(obs).all()
+        if term or trunc:
+            env.reset()
+
+
+@requires_box2d
+@pytest.mark.parametrize("hardcore", [False, True])
+def test_same_seed_same_course_as_box2d(hardcore):
+    box2d = gym.make("BipedalWalker-v3", hardcore=hardcore).unwrapped
+    for seed in range(5):
+        box2d.reset(seed=seed)
+        rng, _ = gym.utils.seeding.np_random(seed)
+        ours = generate_terrain(rng, hardcore)
+        assert np.allclose(ours.y, box2d.terrain_y)
+        assert len(ours.boxes) == len(box2d.terrain) - (len(ours.x) - 1)
+
+
+@requires_box2d
+def test_start_matches_box2d_after_its_settling_step():
+    box2d = gym.make("BipedalWalker-v3")
+    ours = make()
+    for seed in range(5):
+        box2d.reset(seed=seed)
+        expected, *_ = box2d.step(ZERO)
+        obs, _ = ours.reset(seed=seed)
+        # Joint speeds come from a linear fit of Box2D's snap; the rest is close to exact.
+        assert np.allclose(obs[[0, 2, 4, 6, 9, 11]], expected[[0, 2, 4, 6, 9, 11]], atol=0.01)
+        assert np.allclose(obs[14:], expected[14:], atol=0.01)
+
+
+def test_headless_render_is_not_blank_and_mp4_has_every_frame(tmp_path):
+    import imageio.v2 as imageio
+
+    from bipedal_mj.record import record_video
+
+    env = make(render_mode="rgb_array")
+    env.reset(seed=0)
+    frame = env.render()
+    assert frame.shape == (400, 600, 3) and frame.dtype == np.uint8
+    assert frame.std() > 10 and len(np.unique(frame.reshape(-1, 3), axis=0)) > 5
+    env.close()
+    out = tmp_path / "walk.mp4"
+    frames = record_video(out, seed=0, max_steps=30)
+    assert frames == 31
+    with imageio.get_reader(str(out)) as reader:
+        assert sum(1 for _ in reader) == 31
+
+
+def test_record_rejects_bad_paths(tmp_path):
+    from bipedal_mj.record import record_video
+
+    with pytest.raises(ValueError, match="mp4"):
+        record_video(tmp_path / "walk.gif", max_steps=1)
+    with pytest.raises(FileNotFoundError, match="does not exist"):
+        record_video(tmp_path / "missing" / "walk.mp4", max_steps=1)
