@@ -10,8 +10,8 @@ from gymnasium import spaces
 
 from bipedal_mj.constants import FPS, INITIAL_RANDOM, TERRAIN_END_X
 from bipedal_mj.observation import HIGH, LOW, observe
-from bipedal_mj.physics import BipedPhysics
-from bipedal_mj.reward import RewardWeights, reward_terms
+from bipedal_mj.physics import BipedPhysics, Readings
+from bipedal_mj.reward import REWARD_TERMS, RewardWeights, reward_terms
 from bipedal_mj.terrain import generate_terrain
 
 
@@ -84,11 +84,16 @@ class PlanarBipedEnv(gym.Env):
     | ``fall_penalty`` | ``-100.0`` | reward of the step that falls |
     | ``terrain_roughness`` | ``1.0`` | grass bumpiness; 1 is Box2D's, 0 flat |
     | ``frame_skip`` | ``5`` | MuJoCo steps per control step (50 control steps a second) |
+    | ``contact_flag`` | ``"box2d"`` | ``"box2d"``: Box2D's listener (off when any contact ends) |
+    |  |  | ``"touching"``: 1 exactly while the lower leg touches |
     | ``width``, ``height`` | ``600``, ``400`` | frame size of ``rgb_array`` |
     | ``draw_lidar`` | ``True`` | draw the lidar rays in frames |
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": FPS}
+    # reset() rebuilds every piece of state (tests/test_env.py checks it bit for bit), so the
+    # agents' exact-replay wrapper can reuse one instance across episodes.
+    reset_is_history_free = True
 
     def __init__(
         self,
@@ -100,6 +105,7 @@ class PlanarBipedEnv(gym.Env):
         fall_penalty: float = RewardWeights.fall,
         terrain_roughness: float = 1.0,
         frame_skip: int = 5,
+        contact_flag: str = "box2d",
         width: int = 600,
         height: int = 400,
         draw_lidar: bool = True,
@@ -115,7 +121,7 @@ class PlanarBipedEnv(gym.Env):
             forward_reward_weight, angle_penalty_weight, ctrl_cost_weight, fall_penalty
         )
         self.terrain_roughness = terrain_roughness
-        self.physics = BipedPhysics(frame_skip=frame_skip, hardcore=hardcore)
+        self.physics = BipedPhysics(frame_skip, hardcore, contact_flag)
         self.action_space = spaces.Box(-1.0, 1.0, (4,), dtype=np.float32)
         self.observation_space = spaces.Box(LOW, HIGH, dtype=np.float32)
         self._width, self._height, self._draw_lidar = width, height, draw_lidar
@@ -135,11 +141,11 @@ class PlanarBipedEnv(gym.Env):
         if options and "push" in options:
             push = float(options["push"])
         self.physics.reset(terrain, push)
-        self._prev_x, self._prev_angle = self.physics.hull_position[0], self.physics.hull_angle
-        obs = self._observe()
+        obs, readings = self._observe()
+        self._prev_x, self._prev_angle = readings.x, readings.angle
         if self.render_mode == "human":
             self.render()
-        return obs, self._info(fallen=False, diverged=False)
+        return obs, self._info(readings, fallen=False, diverged=False)
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         if self._last_obs is None:
@@ -148,17 +154,17 @@ class PlanarBipedEnv(gym.Env):
         events = self.physics.step(action)
         if events.diverged:
             # The state is meaningless; end here rather than hand NaN or a teleport to the agent.
-            info = self._info(fallen=False, diverged=True)
-            info.update(reward_forward=0.0, reward_angle=0.0, reward_ctrl=0.0, reward_fall=0.0)
+            info = {"x_position": self._prev_x, "x_velocity": 0.0, "fallen": False}
+            info.update(diverged=True, **dict.fromkeys(REWARD_TERMS, 0.0))
             return self._last_obs.copy(), 0.0, True, False, info
-        obs = self._observe()
-        x, angle = self.physics.hull_position[0], self.physics.hull_angle
+        obs, readings = self._observe()
+        x, angle = readings.x, readings.angle
         fallen = events.hull_contact or x < 0
         terms = reward_terms(self.weights, x, self._prev_x, angle, self._prev_angle, action, fallen)
         self._prev_x, self._prev_angle = x, angle
         reward = sum(terms.values())
         terminated = fallen or x > TERRAIN_END_X
-        info = self._info(fallen=fallen, diverged=False)
+        info = self._info(readings, fallen=fallen, diverged=False)
         info.update(terms)
         if self.render_mode == "human":
             self.render()
@@ -194,17 +200,19 @@ class PlanarBipedEnv(gym.Env):
             self._viewer = mujoco.viewer.launch_passive(self.physics.model, self.physics.data)
         self._viewer.sync()
 
-    def _observe(self) -> np.ndarray:
+    def _observe(self) -> tuple[np.ndarray, Readings]:
+        readings = self.physics.readings()
         self._lidar = self.physics.lidar()
-        self._last_obs = observe(self.physics, self._lidar)
-        return self._last_obs
+        self._last_obs = observe(readings, self.physics.leg_contacts, self._lidar)
+        return self._last_obs, readings
 
-    def _info(self, fallen: bool, diverged: bool) -> dict[str, Any]:
+    @staticmethod
+    def _info(readings: Readings, fallen: bool, diverged: bool) -> dict[str, Any]:
         return {
-            "x_position": float(self.physics.hull_position[0]),
-            "x_velocity": float(self.physics.hull_com_velocity[0]),
+            "x_position": readings.x,
+            "x_velocity": readings.vx,
             "fallen": bool(fallen),
-            "diverged": bool(diverged),
+            "diverged": diverged,
         }
 
 
@@ -216,6 +224,6 @@ def _checked_action(action: Any) -> np.ndarray:
         raise ValueError(f"action must be 4 numbers, got {action!r}") from err
     if a.shape != (4,):
         raise ValueError(f"action must have shape (4,), got shape {a.shape}")
-    if not np.isfinite(a).all():
+    if not np.isfinite(a).all():  # checked before anything is stepped
         raise ValueError(f"action must be finite, got {a.tolist()}")
-    return np.clip(a, -1.0, 1.0)
+    return a.clip(-1.0, 1.0)

@@ -24,12 +24,15 @@ class Lidar:
         self._vec = RAY_DIRECTIONS.ravel().copy()
         self._geomid = np.zeros(N_LIDAR, dtype=np.int32)
         self._dist = np.zeros(N_LIDAR)
+        self._origin = np.zeros(3)
 
-    def cast(self, model: mujoco.MjModel, data: mujoco.MjData, origin: np.ndarray) -> np.ndarray:
-        """Fractions of LIDAR_RANGE to the closest terrain hit along each ray, shape (N_LIDAR,)."""
+    def cast(self, model: mujoco.MjModel, data: mujoco.MjData, x: float, y: float) -> np.ndarray:
+        """Fractions of LIDAR_RANGE to the closest terrain hit from (x, y), shape (N_LIDAR,)."""
+        self._origin[0], self._origin[2] = x, y
         mujoco.mj_multiRay(
-            model, data, origin, self._vec, self._groups, 1, -1,
+            model, data, self._origin, self._vec, self._groups, 1, -1,
             self._geomid, self._dist, None, N_LIDAR, LIDAR_RANGE,
         )  # fmt: skip
-        hit = (self._geomid >= 0) & (self._dist <= LIDAR_RANGE)
-        return np.where(hit, self._dist / LIDAR_RANGE, 1.0)
+        # No hit reads -1; a hit past the range (the cutoff only culls whole geoms) reads > 1.
+        fraction = self._dist / LIDAR_RANGE
+        return np.where(fraction < 0.0, 1.0, np.minimum(fraction, 1.0, out=fraction))

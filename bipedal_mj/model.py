@@ -48,7 +48,7 @@ class ModelIndex:
     obstacle_tile_geoms: np.ndarray
     obstacle_tile_mocap: np.ndarray
     hull_contact_sensor: int  # sensordata address
-    leg_contact_sensors: np.ndarray  # (2,) sensordata addresses, lower legs 1 and 2
+    lower_leg_geoms: tuple[int, int]  # lower legs 1 and 2
     terrain_group: int  # geom group the lidar sees
 
 
@@ -89,8 +89,9 @@ def build_model(
         obstacle_tile_geoms=ids("obstacle", n_obstacle_tiles, mujoco.mjtObj.mjOBJ_GEOM),
         obstacle_tile_mocap=model.body_mocapid[obstacle_bodies].copy(),
         hull_contact_sensor=sensor_adr("hull_contact"),
-        leg_contact_sensors=np.array(
-            [sensor_adr("lower_leg_1_contact"), sensor_adr("lower_leg_2_contact")]
+        lower_leg_geoms=(
+            mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "lower_leg_1"),
+            mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "lower_leg_2"),
         ),
         terrain_group=int(terrain_class.geom.group),
     )

@@ -15,7 +15,7 @@ from bipedal_mj.constants import (
     VIEWPORT_H,
     VIEWPORT_W,
 )
-from bipedal_mj.physics import BipedPhysics
+from bipedal_mj.physics import Readings
 
 OBS_SIZE = 14 + N_LIDAR
 LOW = np.array(OBS_LOW, dtype=np.float32)
@@ -39,31 +39,29 @@ OBS_NAMES = (
     "leg_2_contact",
 ) + tuple(f"lidar_{i}" for i in range(N_LIDAR))
 
-_JOINT_SCALE = np.array([1 / SPEED_HIP, 1 / SPEED_KNEE, 1 / SPEED_HIP, 1 / SPEED_KNEE])
+_HIP, _KNEE = 1 / SPEED_HIP, 1 / SPEED_KNEE
+_VX, _VY = 0.3 * (VIEWPORT_W / SCALE) / FPS, 0.3 * (VIEWPORT_H / SCALE) / FPS
 
 
-def observe(physics: BipedPhysics, lidar: np.ndarray) -> np.ndarray:
+def observe(r: Readings, leg_contacts: list[bool], lidar: np.ndarray) -> np.ndarray:
     """The observation of Box2D's ``BipedalWalker.step``, as float32 of shape (24,)."""
-    vel = physics.hull_com_velocity
-    angles, speeds = physics.joint_angles, physics.joint_speeds * _JOINT_SCALE
-    contact = physics.leg_contacts
-    return np.array(
-        [
-            physics.hull_angle,
-            2.0 * physics.hull_angular_velocity / FPS,
-            0.3 * vel[0] * (VIEWPORT_W / SCALE) / FPS,
-            0.3 * vel[1] * (VIEWPORT_H / SCALE) / FPS,
-            angles[0],
-            speeds[0],
-            angles[1] + 1.0,
-            speeds[1],
-            float(contact[0]),
-            angles[2],
-            speeds[2],
-            angles[3] + 1.0,
-            speeds[3],
-            float(contact[1]),
-            *lidar,
-        ],
-        dtype=np.float32,
+    q, dq = r.joint_angles, r.joint_speeds
+    obs = np.empty(OBS_SIZE, dtype=np.float32)
+    obs[:14] = (
+        r.angle,
+        2.0 * r.angular_velocity / FPS,
+        _VX * r.vx,
+        _VY * r.vy,
+        q[0],
+        dq[0] * _HIP,
+        q[1] + 1.0,
+        dq[1] * _KNEE,
+        float(leg_contacts[0]),
+        q[2],
+        dq[2] * _HIP,
+        q[3] + 1.0,
+        dq[3] * _KNEE,
+        float(leg_contacts[1]),
     )
+    obs[14:] = lidar
+    return obs

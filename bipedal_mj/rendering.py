@@ -42,7 +42,7 @@ class SideView:
         self._option = mujoco.MjvOption()
         self._option.geomgroup[physics.index.terrain_group] = 0  # tiles: drawn from the course
         self._terrain: Terrain | None = None
-        self._scenery: list[tuple[int, np.ndarray, np.ndarray, np.ndarray, tuple]] = []
+        self._scenery: list[tuple] = []  # (x_min, x_max, pos, size, quat, rgba) per box
 
     def render(self, lidar: np.ndarray | None) -> np.ndarray:
         physics = self._physics

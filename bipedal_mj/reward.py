@@ -8,6 +8,8 @@ import numpy as np
 
 from bipedal_mj.constants import MOTORS_TORQUE, SCALE
 
+REWARD_TERMS = ("reward_forward", "reward_angle", "reward_ctrl", "reward_fall")
+
 
 @dataclass(frozen=True)
 class RewardWeights:
@@ -38,6 +40,6 @@ def reward_terms(
     return {
         "reward_forward": weights.forward * (x - prev_x),
         "reward_angle": -weights.angle * (abs(angle) - abs(prev_angle)),
-        "reward_ctrl": -weights.ctrl * float(np.abs(action).sum()),
+        "reward_ctrl": -weights.ctrl * float(np.abs(action).sum()),  # action is clipped
         "reward_fall": 0.0,
     }

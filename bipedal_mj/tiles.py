@@ -7,6 +7,7 @@ piece ``j`` on tile ``j % n_tiles``, so moving the window one piece forward rewr
 
 from __future__ import annotations
 
+import bisect
 from dataclasses import dataclass
 
 import mujoco
@@ -60,27 +61,55 @@ def obstacle_pieces(terrain: Terrain) -> Pieces:
 class TileWindow:
     """Places the pieces near the walker on a fixed set of mocap tiles."""
 
-    def __init__(self, model: mujoco.MjModel, mocap_ids: np.ndarray, geom_ids: np.ndarray) -> None:
+    def __init__(
+        self, kind: str, model: mujoco.MjModel, mocap_ids: np.ndarray, geom_ids: np.ndarray
+    ) -> None:
+        self.kind = kind  # names the window in contact bookkeeping
         self._model = model
         self._mocap = mocap_ids
         self._geoms = geom_ids
         self.n_tiles = len(mocap_ids)
         self._pieces: Pieces | None = None
         self._placed = np.full(self.n_tiles, -1)  # piece index on each tile
+        self._placed_list = self._placed.tolist()  # the same, for scalar look-ups
+        self._span = (0, 0)  # pieces [first, last) placed now
+        self._x_min: list[float] = []  # the pieces' extents as lists: bisect beats numpy here
+        self._x_max: list[float] = []
+        # Compile-time sizes and bounds, restored on reset so no episode sees an earlier one's.
+        self._fresh = (
+            model.geom_size[geom_ids].copy(),
+            model.geom_aabb[geom_ids].copy(),
+            model.geom_rbound[geom_ids].copy(),
+        )
+
+    def piece_on(self, tile: int) -> int:
+        """Index of the piece placed on ``tile``, -1 if it is parked."""
+        return self._placed_list[tile]
 
     def reset(self, data: mujoco.MjData, pieces: Pieces) -> None:
         self._pieces = pieces
         self._placed[:] = -1
+        self._placed_list = self._placed.tolist()
+        self._span = (0, 0)
+        self._x_min, self._x_max = pieces.x_min.tolist(), pieces.x_max.tolist()
         data.mocap_pos[self._mocap] = [0.0, 0.0, PARKED_Z]
+        data.mocap_quat[self._mocap] = [1.0, 0.0, 0.0, 0.0]
+        geoms = self._geoms
+        size, aabb, rbound = self._fresh
+        self._model.geom_size[geoms], self._model.geom_aabb[geoms] = size, aabb
+        self._model.geom_rbound[geoms] = rbound
 
     def update(self, data: mujoco.MjData, lo: float, hi: float) -> None:
         """Put every piece overlapping ``[lo, hi]`` on its tile; park tiles left empty."""
         p = self._pieces
         if p is None or self.n_tiles == 0:
             return
-        first = int(np.searchsorted(p.x_max, lo)) if len(p.x_max) else 0
-        last = int(np.searchsorted(p.x_min, hi, side="right"))
-        wanted = np.arange(first, max(first, last))
+        first = bisect.bisect_left(self._x_max, lo)
+        last = max(first, bisect.bisect_right(self._x_min, hi))
+        if (first, last) == self._span:
+            return
+        self._span = (first, last)
+        wanted = np.arange(first, last)
         if len(wanted) > self.n_tiles:
             raise RuntimeError(
                 f"{len(wanted)} terrain pieces lie within [{lo:.2f}, {hi:.2f}] but the model has "
@@ -103,3 +132,4 @@ class TileWindow:
         self._model.geom_aabb[geoms, 3:] = p.size[pieces]
         self._model.geom_rbound[geoms] = np.linalg.norm(p.size[pieces], axis=1)
         self._placed = target
+        self._placed_list = target.tolist()

@@ -44,10 +44,12 @@
   <default>
     <!-- Box2D: restitution 0, parts collide with the ground only (contype 1 meets conaffinity 1
          of the terrain, never another part). margin 0.015 stands in for Box2D's contact skin:
-         its polygons carry radius 0.01 each and rest 0.005 into it. -->
+         its polygons carry radius 0.01 each and rest 0.005 into it. Box2D's contacts are rigid;
+         timeconst 0.01 (2.5 substeps) is as stiff as stays stable, and a softer 0.02 let the
+         feet land 0.024 further forward than Box2D's under its heuristic walker. -->
     <default class="walker">
       <geom contype="1" conaffinity="0" condim="3" margin="0.015" group="2" friction="0.707"
-            solref="0.02 1" solimp="0.9 0.95 0.001"/>
+            solref="0.01 1" solimp="0.9 0.95 0.001"/>
       <joint armature="0" damping="0"/>
       <!-- Box2D's motor: target speed sign(a) * SPEED, torque limit 80 |a|. The env writes both
            each control step; the large gain makes the servo as stiff as Box2D's motor solver. -->
@@ -120,10 +122,9 @@
     <velocity name="knee_2" class="walker" joint="knee_2"/>
   </actuator>
 
-  <!-- Contact counts: the walker touches nothing but the ground, so any contact is with it. -->
+  <!-- The hull's contact count, for the fall check at every substep. The walker touches nothing
+       but the ground, so any contact is with it. -->
   <sensor>
     <contact name="hull_contact" body1="hull" data="found"/>
-    <contact name="lower_leg_1_contact" body1="lower_leg_1" data="found"/>
-    <contact name="lower_leg_2_contact" body1="lower_leg_2" data="found"/>
   </sensor>
 </mujoco>

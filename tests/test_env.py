@@ -155,7 +155,7 @@ def test_signs_of_hull_angle_and_velocities():
     physics.data.qpos[2] = 0.2  # pitch the nose up (counter-clockwise)
     physics.data.qvel[:3] = [1.0, 0.5, 0.3]
     mujoco.mj_forward(physics.model, physics.data)
-    obs = env._observe()
+    obs, _ = env._observe()
     assert obs[0] == pytest.approx(0.2)
     assert obs[1] > 0 and obs[2] > 0 and obs[3] > 0
 
@@ -313,3 +313,22 @@ def test_record_rejects_bad_paths(tmp_path):
         record_video(tmp_path / "walk.gif", max_steps=1)
     with pytest.raises(FileNotFoundError, match="does not exist"):
         record_video(tmp_path / "missing" / "walk.mp4", max_steps=1)
+
+
+def test_an_episode_does_not_depend_on_the_ones_before():
+    used = make()
+    rollout(used, 11, 300)
+    rollout(used, 12, 300)
+    again = np.array(rollout(used, 5, 300))
+    fresh = np.array(rollout(make(), 5, 300))
+    assert np.array_equal(again, fresh)
+
+
+def test_a_blown_up_simulation_ends_the_episode_with_a_flag_not_nan():
+    env = make()
+    env.reset(seed=0)
+    env.unwrapped.physics.data.qvel[:] = 1e12  # far past MuJoCo's velocity sanity bound
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # MuJoCo's own warning about the bad state
+        obs, reward, term, trunc, info = env.step(ZERO)
+    assert term and info["diverged"] and np.isfinite(obs).all() and reward == 0.0
