@@ -58,9 +58,7 @@ def main() -> None:
     order = np.argsort(pushes)
     push, state = np.array(pushes)[order], np.array(states)[order]
     nq = len(qpos)
-    table = StartState(
-        push=push.tolist(), qpos=state[:, :nq].tolist(), qvel=state[:, nq:].tolist()
-    )
+    table = StartState(push=push.tolist(), qpos=state[:, :nq].tolist(), qvel=state[:, nq:].tolist())
     START_STATE_FILE.write_text(json.dumps(table.__dict__) + "\n")
     print(f"wrote {START_STATE_FILE}: {len(push)} pushes in [{push[0]:.3f}, {push[-1]:.3f}]")
 
