@@ -324,7 +324,8 @@ def test_an_episode_does_not_depend_on_the_ones_before():
     assert np.array_equal(again, fresh)
 
 
-def test_a_blown_up_simulation_ends_the_episode_with_a_flag_not_nan():
+def test_a_blown_up_simulation_ends_the_episode_with_a_flag_not_nan(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # MuJoCo logs the warning to MUJOCO_LOG.TXT in the cwd
     env = make()
     env.reset(seed=0)
     env.unwrapped.physics.data.qvel[:] = 1e12  # far past MuJoCo's velocity sanity bound
