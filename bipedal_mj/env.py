@@ -8,11 +8,11 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from bipedal_mj.constants import FPS, INITIAL_RANDOM, TERRAIN_END_X
-from bipedal_mj.observation import HIGH, LOW, observe
-from bipedal_mj.physics import BipedPhysics, Readings
-from bipedal_mj.reward import REWARD_TERMS, RewardWeights, reward_terms
-from bipedal_mj.terrain import generate_terrain
+from bipedal_mj.constants import FPS
+from bipedal_mj.observation import HIGH, LOW
+from bipedal_mj.physics import BipedPhysics
+from bipedal_mj.reward import RewardWeights
+from bipedal_mj.task import BipedTask, check_actions
 
 
 class PlanarBipedEnv(gym.Env):
@@ -117,58 +117,37 @@ class PlanarBipedEnv(gym.Env):
             )
         self.render_mode = render_mode
         self.hardcore = hardcore
-        self.weights = RewardWeights(
+        weights = RewardWeights(
             forward_reward_weight, angle_penalty_weight, ctrl_cost_weight, fall_penalty
         )
-        self.terrain_roughness = terrain_roughness
-        self.physics = BipedPhysics(frame_skip, hardcore, contact_flag)
+        self.physics = BipedPhysics(1, frame_skip, hardcore, contact_flag)
+        self.task = BipedTask(self.physics, weights, hardcore, terrain_roughness)
         self.action_space = spaces.Box(-1.0, 1.0, (4,), dtype=np.float32)
         self.observation_space = spaces.Box(LOW, HIGH, dtype=np.float32)
         self._width, self._height, self._draw_lidar = width, height, draw_lidar
         self._view = None
         self._viewer = None
-        self._lidar = np.ones(10)
-        self._prev_x = 0.0
-        self._prev_angle = 0.0
-        self._last_obs: np.ndarray | None = None
+        self._needs_reset = True
 
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=seed)
-        terrain = generate_terrain(self.np_random, self.hardcore, self.terrain_roughness)
-        push = self.np_random.uniform(-INITIAL_RANDOM, INITIAL_RANDOM)  # Box2D's next draw
-        if options and "push" in options:
-            push = float(options["push"])
-        self.physics.reset(terrain, push)
-        obs, readings = self._observe()
-        self._prev_x, self._prev_angle = readings.x, readings.angle
+        push = (options or {}).get("push")
+        obs, info = self.task.reset(np.array([0]), [self.np_random], [push])
+        self._needs_reset = False
         if self.render_mode == "human":
             self.render()
-        return obs, self._info(readings, fallen=False, diverged=False)
+        return obs[0], _first(info)
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        if self._last_obs is None:
+        if self._needs_reset:
             raise gym.error.ResetNeeded("call reset() before step()")
-        action = _checked_action(action)
-        events = self.physics.step(action)
-        if events.diverged:
-            # The state is meaningless; end here rather than hand NaN or a teleport to the agent.
-            info = {"x_position": self._prev_x, "x_velocity": 0.0, "fallen": False}
-            info.update(diverged=True, **dict.fromkeys(REWARD_TERMS, 0.0))
-            return self._last_obs.copy(), 0.0, True, False, info
-        obs, readings = self._observe()
-        x, angle = readings.x, readings.angle
-        fallen = events.hull_contact or x < 0
-        terms = reward_terms(self.weights, x, self._prev_x, angle, self._prev_angle, action, fallen)
-        self._prev_x, self._prev_angle = x, angle
-        reward = sum(terms.values())
-        terminated = fallen or x > TERRAIN_END_X
-        info = self._info(readings, fallen=fallen, diverged=False)
-        info.update(terms)
+        actions = check_actions(action, (4,))[None]
+        obs, reward, terminated, info = self.task.step(actions)
         if self.render_mode == "human":
             self.render()
-        return obs, float(reward), bool(terminated), False, info
+        return obs[0], float(reward[0]), bool(terminated[0]), False, _first(info)
 
     def render(self) -> np.ndarray | None:
         if self.render_mode is None:
@@ -183,7 +162,7 @@ class PlanarBipedEnv(gym.Env):
             from bipedal_mj.rendering import SideView
 
             self._view = SideView(self.physics, self._width, self._height, self._draw_lidar)
-        return self._view.render(self._lidar)
+        return self._view.render(self.task.lidar[0])
 
     def close(self) -> None:
         if self._view is not None:
@@ -194,36 +173,19 @@ class PlanarBipedEnv(gym.Env):
             self._viewer = None
 
     def _render_human(self) -> None:
-        if self._viewer is None:
-            import mujoco.viewer
+        import mujoco
+        import mujoco.viewer
 
-            self._viewer = mujoco.viewer.launch_passive(self.physics.model, self.physics.data)
+        if self._viewer is None:
+            self._viewer_data = mujoco.MjData(self.physics.model)
+            self._viewer = mujoco.viewer.launch_passive(self.physics.model, self._viewer_data)
+        live = self.physics.data(0)
+        self._viewer_data.qpos[:], self._viewer_data.mocap_pos[:] = live.qpos, live.mocap_pos
+        self._viewer_data.mocap_quat[:] = live.mocap_quat
+        mujoco.mj_forward(self.physics.model, self._viewer_data)
         self._viewer.sync()
 
-    def _observe(self) -> tuple[np.ndarray, Readings]:
-        readings = self.physics.readings()
-        self._lidar = self.physics.lidar()
-        self._last_obs = observe(readings, self.physics.leg_contacts, self._lidar)
-        return self._last_obs, readings
 
-    @staticmethod
-    def _info(readings: Readings, fallen: bool, diverged: bool) -> dict[str, Any]:
-        return {
-            "x_position": readings.x,
-            "x_velocity": readings.vx,
-            "fallen": bool(fallen),
-            "diverged": diverged,
-        }
-
-
-def _checked_action(action: Any) -> np.ndarray:
-    """The action as 4 float64 values in [-1, 1]; raises ValueError on a wrong shape or NaN."""
-    try:
-        a = np.asarray(action, dtype=np.float64)
-    except (TypeError, ValueError) as err:
-        raise ValueError(f"action must be 4 numbers, got {action!r}") from err
-    if a.shape != (4,):
-        raise ValueError(f"action must have shape (4,), got shape {a.shape}")
-    if not np.isfinite(a).all():  # checked before anything is stepped
-        raise ValueError(f"action must be finite, got {a.tolist()}")
-    return a.clip(-1.0, 1.0)
+def _first(info: dict[str, np.ndarray]) -> dict[str, Any]:
+    """The first walker's entries of a batched info, as Python scalars."""
+    return {key: value[0].item() for key, value in info.items()}

@@ -1,38 +1,85 @@
-"""The 10-ray lidar of BipedalWalker-v3, cast against the terrain tiles only."""
+"""BipedalWalker-v3's 10-ray lidar, cast against the course's geometry in numpy.
+
+Box2D casts each ray against the terrain's edge shapes and obstacle polygons and reports the
+fraction of LIDAR_RANGE to the closest hit. This does the same, for many walkers at once:
+each ray against the ground segments ahead of it and the edges of nearby obstacle boxes. It
+needs no MuJoCo geoms, so the physics only holds the ground that the walker can touch.
+"""
 
 from __future__ import annotations
 
-import mujoco
 import numpy as np
 
-from bipedal_mj.constants import LIDAR_RANGE, N_LIDAR
+from bipedal_mj.constants import LIDAR_RANGE, N_LIDAR, TERRAIN_STEP
+from bipedal_mj.terrain import Terrain
 
 # Ray i leaves the hull at 1.5 * i / 10 rad from straight down toward the front, fixed in the
 # world frame: it does not tilt with the hull.
 RAY_ANGLES = 1.5 * np.arange(N_LIDAR) / N_LIDAR
 RAY_DIRECTIONS = np.stack(
     [np.sin(RAY_ANGLES), np.zeros(N_LIDAR), -np.cos(RAY_ANGLES)], axis=1
-)  # (N_LIDAR, 3), unit length
+)  # (N_LIDAR, 3) in MuJoCo's x-y-z, unit length
+_DX, _DY = RAY_DIRECTIONS[:, 0] * LIDAR_RANGE, RAY_DIRECTIONS[:, 2] * LIDAR_RANGE  # ray ends
+# Ground segments a ray can reach: from the one under the hull to LIDAR_RANGE ahead.
+_N_SEGMENTS = int(np.ceil(LIDAR_RANGE / TERRAIN_STEP)) + 1
+_MAX_BOXES = 8  # obstacle boxes within reach of the rays at once
 
 
 class Lidar:
-    """Casts the rays from a point and reports Box2D's fractions (1.0 where nothing is hit)."""
+    """Lidar fractions for ``n`` walkers, each on its own course (set by ``reset``)."""
 
-    def __init__(self, terrain_group: int) -> None:
-        self._groups = np.zeros(mujoco.mjNGROUP, dtype=np.uint8)
-        self._groups[terrain_group] = 1  # the walker's own parts are in another group
-        self._vec = RAY_DIRECTIONS.ravel().copy()
-        self._geomid = np.zeros(N_LIDAR, dtype=np.int32)
-        self._dist = np.zeros(N_LIDAR)
-        self._origin = np.zeros(3)
+    def __init__(self, n: int) -> None:
+        self._ground_y: np.ndarray | None = None  # (n, TERRAIN_LENGTH) polyline heights
+        self._boxes: list[np.ndarray] = [np.zeros((0, 4))] * n
+        self._box_x_max: list[np.ndarray] = [np.zeros(0)] * n
+        self._n = n
 
-    def cast(self, model: mujoco.MjModel, data: mujoco.MjData, x: float, y: float) -> np.ndarray:
-        """Fractions of LIDAR_RANGE to the closest terrain hit from (x, y), shape (N_LIDAR,)."""
-        self._origin[0], self._origin[2] = x, y
-        mujoco.mj_multiRay(
-            model, data, self._origin, self._vec, self._groups, 1, -1,
-            self._geomid, self._dist, None, N_LIDAR, LIDAR_RANGE,
-        )  # fmt: skip
-        # No hit reads -1; a hit past the range (the cutoff only culls whole geoms) reads > 1.
-        fraction = self._dist / LIDAR_RANGE
-        return np.where(fraction < 0.0, 1.0, np.minimum(fraction, 1.0, out=fraction))
+    def reset(self, i: int, terrain: Terrain) -> None:
+        if self._ground_y is None:
+            self._ground_y = np.zeros((self._n, len(terrain.y)))
+        self._ground_y[i] = terrain.y
+        order = np.argsort(terrain.boxes[:, 0], kind="stable")
+        self._boxes[i] = terrain.boxes[order]
+        self._box_x_max[i] = self._boxes[i][:, 2]
+
+    def cast(self, x: np.ndarray, y: np.ndarray, ids: np.ndarray) -> np.ndarray:
+        """Fractions of LIDAR_RANGE to the closest hit from each (x, y), (len(ids), N_LIDAR)."""
+        assert self._ground_y is not None, "reset() every walker before casting"
+        heights = self._ground_y[ids]
+        n_vertices = heights.shape[1]
+        first = np.clip((x // TERRAIN_STEP).astype(np.int64), 0, n_vertices - 2)
+        vertex = np.minimum(first[:, None] + np.arange(_N_SEGMENTS + 1), n_vertices - 1)
+        vx = vertex * TERRAIN_STEP
+        vy = np.take_along_axis(heights, vertex, axis=1)
+        ax, ay, bx, by = vx[:, :-1], vy[:, :-1], vx[:, 1:], vy[:, 1:]
+        if any(len(self._boxes[i]) for i in ids):
+            bax, bay, bbx, bby = self._box_edges(x, ids)
+            ax, ay = np.concatenate([ax, bax], 1), np.concatenate([ay, bay], 1)
+            bx, by = np.concatenate([bx, bbx], 1), np.concatenate([by, bby], 1)
+        return _closest_hit(x, y, ax, ay, bx, by)
+
+    def _box_edges(self, x: np.ndarray, ids: np.ndarray):
+        """The 4 edges of each walker's obstacle boxes within reach, padded to a fixed count."""
+        edges = np.full((len(ids), 4 * _MAX_BOXES, 4), np.nan)  # NaN edges never hit
+        for row, (i, xi) in enumerate(zip(ids, x, strict=True)):
+            first = np.searchsorted(self._box_x_max[i], xi)
+            near = self._boxes[i][first:]
+            near = near[near[:, 0] <= xi + LIDAR_RANGE][:_MAX_BOXES]
+            x0, y0, x1, y1 = near.T
+            corners = np.stack([[x0, y0, x1, y0], [x1, y0, x1, y1], [x1, y1, x0, y1],
+                                [x0, y1, x0, y0]], axis=1)  # fmt: skip
+            edges[row, : 4 * len(near)] = corners.transpose(2, 0, 1).reshape(-1, 4)
+        return edges[..., 0], edges[..., 1], edges[..., 2], edges[..., 3]
+
+
+def _closest_hit(x, y, ax, ay, bx, by) -> np.ndarray:
+    """Fraction along each ray (x, y) -> (x, y) + range * direction to the nearest segment."""
+    ex, ey = (bx - ax)[:, None, :], (by - ay)[:, None, :]  # (n, 1, S)
+    px, py = (ax - x[:, None])[:, None, :], (ay - y[:, None])[:, None, :]
+    dx, dy = _DX[None, :, None], _DY[None, :, None]  # (1, N_LIDAR, 1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        denom = dx * ey - dy * ex
+        t = (px * ey - py * ex) / denom  # along the ray, 0..1 within range
+        u = (px * dy - py * dx) / denom  # along the segment, 0..1 on it
+        hit = (t >= 0.0) & (t <= 1.0) & (u >= 0.0) & (u <= 1.0)
+    return np.where(hit, t, 1.0).min(axis=-1)

@@ -36,20 +36,28 @@ def model_path() -> Path:
 
 
 @dataclass(frozen=True)
+class TileBlock:
+    """A contiguous block of tiles: rows ``mocap`` of mocap_pos, rows ``geoms`` of geom fields."""
+
+    mocap: slice
+    geoms: slice
+
+    @property
+    def n(self) -> int:
+        return self.mocap.stop - self.mocap.start
+
+
+@dataclass(frozen=True)
 class ModelIndex:
     """Ids into the compiled model that the physics and renderer read every step."""
 
     hull_body: int
-    hull_geom: int
-    ground_tile_bodies: np.ndarray  # (n_ground_tiles,) body ids
-    ground_tile_geoms: np.ndarray
-    ground_tile_mocap: np.ndarray  # mocap ids, rows of data.mocap_pos
-    obstacle_tile_bodies: np.ndarray
-    obstacle_tile_geoms: np.ndarray
-    obstacle_tile_mocap: np.ndarray
+    ground_tiles: TileBlock
+    obstacle_tiles: TileBlock
     hull_contact_sensor: int  # sensordata address
-    lower_leg_geoms: tuple[int, int]  # lower legs 1 and 2
-    terrain_group: int  # geom group the lidar sees
+    # (2, ground + obstacle tiles) sensordata addresses: does lower leg k touch tile j?
+    leg_tile_sensors: np.ndarray
+    terrain_group: int  # geom group of the tiles
 
 
 def build_model(
@@ -59,40 +67,53 @@ def build_model(
     spec = mujoco.MjSpec.from_file(str(path or model_path()))
     terrain_class = spec.find_default("terrain")
     tile_size = [TILE_PARKED_HALF_LENGTH, TILE_HALF_DEPTH, TILE_HALF_THICKNESS]
-    for kind, count, material in (
-        ("ground", n_ground_tiles, "grass"),
-        ("obstacle", n_obstacle_tiles, "obstacle"),
-    ):
-        for i in range(count):
-            body = spec.worldbody.add_body(name=f"{kind}_tile_{i}", mocap=True, pos=[0, 0, -50])
-            body.add_geom(
-                name=f"{kind}_tile_{i}", default=terrain_class, size=tile_size, material=material
-            )
+    tiles = [f"ground_tile_{i}" for i in range(n_ground_tiles)]
+    tiles += [f"obstacle_tile_{i}" for i in range(n_obstacle_tiles)]
+    for name in tiles:
+        body = spec.worldbody.add_body(name=name, mocap=True, pos=[0, 0, -50])
+        material = "grass" if name.startswith("ground") else "obstacle"
+        body.add_geom(name=name, default=terrain_class, size=tile_size, material=material)
+    # One "found" contact sensor per (lower leg, tile): which terrain pieces a foot touches,
+    # computed in C at every substep, for Box2D's begin/end contact bookkeeping.
+    for leg in ("lower_leg_1", "lower_leg_2"):
+        for name in tiles:
+            spec.add_sensor(
+                name=f"{leg}_on_{name}", type=mujoco.mjtSensor.mjSENS_CONTACT,
+                objtype=mujoco.mjtObj.mjOBJ_GEOM, objname=leg,
+                reftype=mujoco.mjtObj.mjOBJ_GEOM, refname=name,
+                intprm=[1, 0, 1],  # data="found", reduce none, num=1
+            )  # fmt: skip
     model = spec.compile()
 
-    def ids(kind: str, count: int, obj: mujoco.mjtObj) -> np.ndarray:
-        names = [f"{kind}_tile_{i}" for i in range(count)]
-        return np.array([mujoco.mj_name2id(model, obj, n) for n in names], dtype=np.int64)
+    def obj_id(obj: mujoco.mjtObj, name: str) -> int:
+        return mujoco.mj_name2id(model, obj, name)
 
     def sensor_adr(name: str) -> int:
-        return int(model.sensor_adr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SENSOR, name)])
+        return int(model.sensor_adr[obj_id(mujoco.mjtObj.mjOBJ_SENSOR, name)])
 
-    ground_bodies = ids("ground", n_ground_tiles, mujoco.mjtObj.mjOBJ_BODY)
-    obstacle_bodies = ids("obstacle", n_obstacle_tiles, mujoco.mjtObj.mjOBJ_BODY)
+    def block(names: list[str]) -> TileBlock:
+        if not names:
+            return TileBlock(slice(0, 0), slice(0, 0))
+        bodies = [obj_id(mujoco.mjtObj.mjOBJ_BODY, n) for n in names]
+        mocap = model.body_mocapid[bodies]
+        geoms = np.array([obj_id(mujoco.mjtObj.mjOBJ_GEOM, n) for n in names])
+        # The physics writes tiles through slices, so each block must be contiguous.
+        assert (np.diff(mocap) == 1).all() and (np.diff(geoms) == 1).all()
+        return TileBlock(
+            slice(int(mocap[0]), int(mocap[-1]) + 1), slice(int(geoms[0]), int(geoms[-1]) + 1)
+        )
+
     index = ModelIndex(
-        hull_body=mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "hull"),
-        hull_geom=mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "hull"),
-        ground_tile_bodies=ground_bodies,
-        ground_tile_geoms=ids("ground", n_ground_tiles, mujoco.mjtObj.mjOBJ_GEOM),
-        ground_tile_mocap=model.body_mocapid[ground_bodies].copy(),
-        obstacle_tile_bodies=obstacle_bodies,
-        obstacle_tile_geoms=ids("obstacle", n_obstacle_tiles, mujoco.mjtObj.mjOBJ_GEOM),
-        obstacle_tile_mocap=model.body_mocapid[obstacle_bodies].copy(),
+        hull_body=obj_id(mujoco.mjtObj.mjOBJ_BODY, "hull"),
+        ground_tiles=block(tiles[:n_ground_tiles]),
+        obstacle_tiles=block(tiles[n_ground_tiles:]),
         hull_contact_sensor=sensor_adr("hull_contact"),
-        lower_leg_geoms=(
-            mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "lower_leg_1"),
-            mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "lower_leg_2"),
-        ),
+        leg_tile_sensors=np.array(
+            [
+                [sensor_adr(f"{leg}_on_{name}") for name in tiles]
+                for leg in ("lower_leg_1", "lower_leg_2")
+            ]
+        ),  # fmt: skip
         terrain_group=int(terrain_class.geom.group),
     )
     return model, index

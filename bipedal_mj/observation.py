@@ -43,25 +43,20 @@ _HIP, _KNEE = 1 / SPEED_HIP, 1 / SPEED_KNEE
 _VX, _VY = 0.3 * (VIEWPORT_W / SCALE) / FPS, 0.3 * (VIEWPORT_H / SCALE) / FPS
 
 
-def observe(r: Readings, leg_contacts: list[bool], lidar: np.ndarray) -> np.ndarray:
-    """The observation of Box2D's ``BipedalWalker.step``, as float32 of shape (24,)."""
+def observe(r: Readings, leg_contacts: np.ndarray, lidar: np.ndarray) -> np.ndarray:
+    """Box2D's ``BipedalWalker.step`` observations, (n, 24) float32 for n walkers."""
     q, dq = r.joint_angles, r.joint_speeds
-    obs = np.empty(OBS_SIZE, dtype=np.float32)
-    obs[:14] = (
-        r.angle,
-        2.0 * r.angular_velocity / FPS,
-        _VX * r.vx,
-        _VY * r.vy,
-        q[0],
-        dq[0] * _HIP,
-        q[1] + 1.0,
-        dq[1] * _KNEE,
-        float(leg_contacts[0]),
-        q[2],
-        dq[2] * _HIP,
-        q[3] + 1.0,
-        dq[3] * _KNEE,
-        float(leg_contacts[1]),
-    )
-    obs[14:] = lidar
+    obs = np.empty((len(r.x), OBS_SIZE), dtype=np.float32)
+    obs[:, 0] = r.angle
+    obs[:, 1] = 2.0 * r.angular_velocity / FPS
+    obs[:, 2] = _VX * r.vx
+    obs[:, 3] = _VY * r.vy
+    for leg, base in enumerate((4, 9)):
+        hip, knee = 2 * leg, 2 * leg + 1
+        obs[:, base] = q[:, hip]
+        obs[:, base + 1] = dq[:, hip] * _HIP
+        obs[:, base + 2] = q[:, knee] + 1.0
+        obs[:, base + 3] = dq[:, knee] * _KNEE
+        obs[:, base + 4] = leg_contacts[:, leg]
+    obs[:, 14:] = lidar
     return obs

@@ -1,19 +1,22 @@
-"""The walker's simulation: stepping with Box2D-like motors, and the readouts the task needs.
+"""The walkers' simulation: Box2D-like motors, the terrain window, and the task's readouts.
 
-Kept apart from the Gymnasium task (``bipedal_mj.env``): this module knows MuJoCo and the model,
-nothing of observations' scaling or rewards. It runs once per control step in every env, so the
-hot paths read MuJoCo's arrays once and work on Python floats.
+``BipedPhysics`` holds ``n`` walkers, each on its own course, stepped together from C by
+``mujoco.batch`` (bit-identical to stepping each alone, at any thread count). The single env
+uses one walker, the vector env many; every readout is an array over the walkers. This module
+knows MuJoCo and the model, nothing of observation scaling or rewards. The batch reads the
+model when it is made: change a model field afterwards through ``batch.expand(name)``.
 """
 
 from __future__ import annotations
 
-import math
+from collections.abc import Sequence
 from typing import NamedTuple
 
 import mujoco
 import numpy as np
+from mujoco.batch import Batch
 
-from bipedal_mj.constants import FPS, MOTORS_TORQUE, SPEED_HIP, SPEED_KNEE
+from bipedal_mj.constants import FPS, MOTORS_TORQUE, SPEED_HIP, SPEED_KNEE, TERRAIN_STEP
 from bipedal_mj.lidar import Lidar
 from bipedal_mj.model import build_model
 from bipedal_mj.start_state import load_start_state
@@ -22,42 +25,46 @@ from bipedal_mj.tiles import TileWindow, ground_pieces, obstacle_pieces
 
 # Motor target speeds per actuator, in action order hip 1, knee 1, hip 2, knee 2.
 MOTOR_SPEEDS = np.array([SPEED_HIP, SPEED_KNEE, SPEED_HIP, SPEED_KNEE])
-# The window of terrain placed around the hull origin: the legs reach about 2.3 behind it and
-# the lidar 5.3 ahead.
-WINDOW_BEHIND = 3.0
-WINDOW_AHEAD = 5.8
-N_GROUND_TILES = 22  # covers WINDOW_BEHIND + WINDOW_AHEAD with a segment to spare at each end
-N_OBSTACLE_TILES = 10  # a full 4-step stair run plus a pit fit in the window
+# The window of terrain placed around the hull origin: what a foot or the hull can touch. The
+# feet reach 2.3 from the hips, a fallen hull 1.2 from its origin. (The lidar needs no tiles.)
+WINDOW_BEHIND = 2.6
+WINDOW_AHEAD = 2.6
+N_GROUND_TILES = 14  # covers the window with a segment to spare at each end
+N_OBSTACLE_TILES = 8  # a 4-step stair run and a pit's two walls fit in the window
 CONTACT_FLAGS = ("box2d", "touching")
-_BADQPOS = int(mujoco.mjtWarning.mjWARN_BADQPOS)
-_BADQVEL = int(mujoco.mjtWarning.mjWARN_BADQVEL)
-_BADQACC = int(mujoco.mjtWarning.mjWARN_BADQACC)
+_OBSTACLE_PIECE = 1 << 20  # offsets obstacle piece ids from ground piece ids
+_TIME = mujoco.mjtState.mjSTATE_TIME
+# What a snapshot holds: the simulation state that mj_step reads, and the model fields that
+# differ per walker.
+_STATE_FIELDS = ("time", "qpos", "qvel", "qacc_warmstart", "ctrl", "mocap_pos", "mocap_quat")
+_PER_WALKER_FIELDS = ("actuator_forcerange", "geom_size", "geom_aabb", "geom_rbound")
 
 
 class Readings(NamedTuple):
-    """The walker's state in Box2D's frames and signs (angles counter-clockwise)."""
+    """The walkers' state in Box2D's frames and signs (angles counter-clockwise), (n,) each."""
 
-    x: float  # hull frame origin, Box2D's hull.position
-    y: float
-    angle: float  # hull pitch, Box2D's hull.angle
-    angular_velocity: float
-    vx: float  # hull centre-of-mass velocity, Box2D's hull.linearVelocity
-    vy: float
-    joint_angles: list[float]  # hip 1, knee 1, hip 2, knee 2, as Box2D's joint.angle
-    joint_speeds: list[float]
+    x: np.ndarray  # hull frame origin, Box2D's hull.position
+    y: np.ndarray
+    angle: np.ndarray  # hull pitch, Box2D's hull.angle
+    angular_velocity: np.ndarray
+    vx: np.ndarray  # hull centre-of-mass velocity, Box2D's hull.linearVelocity
+    vy: np.ndarray
+    joint_angles: np.ndarray  # (n, 4): hip 1, knee 1, hip 2, knee 2, as Box2D's joint.angle
+    joint_speeds: np.ndarray  # (n, 4)
 
 
 class StepEvents(NamedTuple):
-    """What happened during the substeps of one control step."""
+    """What happened during the substeps of one control step, (n,) each."""
 
-    hull_contact: bool  # the hull touched the ground at some substep
-    diverged: bool  # the simulation blew up and MuJoCo reset it; the state is meaningless
+    hull_contact: np.ndarray  # the hull touched the ground at some substep
+    diverged: np.ndarray  # the simulation blew up and stopped; its state is meaningless
 
 
 class BipedPhysics:
-    """One simulated walker on one course.
+    """``n`` simulated walkers, each on its own course.
 
     Args:
+        n: number of walkers.
         frame_skip: MuJoCo steps per control step (timestep = 1 / (FPS * frame_skip)).
         hardcore: whether to make room for hardcore's obstacles.
         contact_flag: how a lower leg's ground contact flag is kept. ``"box2d"`` copies Box2D's
@@ -65,152 +72,205 @@ class BipedPhysics:
             and off when it stops touching any piece, even if it still touches another (so a
             foot standing across two ground segments can read 0). ``"touching"`` reads 1 exactly
             while the leg touches the ground.
+        nthread: threads stepping the walkers (0: all cores).
     """
 
     def __init__(
-        self, frame_skip: int = 5, hardcore: bool = False, contact_flag: str = "box2d"
+        self,
+        n: int = 1,
+        frame_skip: int = 5,
+        hardcore: bool = False,
+        contact_flag: str = "box2d",
+        nthread: int = 1,
     ) -> None:
+        if n < 1:
+            raise ValueError(f"the number of walkers must be >= 1, got {n}")
         if frame_skip < 1:
             raise ValueError(f"frame_skip must be >= 1, got {frame_skip}")
         if contact_flag not in CONTACT_FLAGS:
             raise ValueError(f"contact_flag must be one of {CONTACT_FLAGS}, got {contact_flag!r}")
-        self.frame_skip = frame_skip
-        self.contact_flag = contact_flag
+        self.n, self.frame_skip, self.contact_flag = n, frame_skip, contact_flag
         self.model, self.index = build_model(N_GROUND_TILES, N_OBSTACLE_TILES if hardcore else 0)
         self.model.opt.timestep = 1.0 / (FPS * frame_skip)
-        self.data = mujoco.MjData(self.model)
-        idx = self.index
-        self._ground = TileWindow(
-            "ground", self.model, idx.ground_tile_mocap, idx.ground_tile_geoms
-        )
-        self._obstacles = TileWindow(
-            "obstacle", self.model, idx.obstacle_tile_mocap, idx.obstacle_tile_geoms
-        )
-        self._lidar = Lidar(idx.terrain_group)
+        self.batch = Batch(self.model, nsim=n, nthread=nthread)
+        b = self.batch
+        self.qpos, self.qvel = b.bind("qpos"), b.bind("qvel")  # live (n, 7) state
+        self._ctrl = b.bind("ctrl")
+        self._forcerange = b.expand("actuator_forcerange")  # per walker: the motors' torque
+        self._sensordata = b.bind("sensordata")
+        mocap_pos, mocap_quat = b.bind("mocap_pos"), b.bind("mocap_quat")
+        size, aabb, rbound = b.expand("geom_size"), b.expand("geom_aabb"), b.expand("geom_rbound")
+
+        def windows(block) -> list[TileWindow]:
+            m, g = block.mocap, block.geoms
+            return [
+                TileWindow(mocap_pos[i, m], mocap_quat[i, m], size[i, g], aabb[i, g], rbound[i, g])
+                for i in range(n)
+            ]
+
+        self._ground = windows(self.index.ground_tiles)
+        self._obstacles = windows(self.index.obstacle_tiles)
+        self._lidar = Lidar(n)
         self._start = load_start_state()
-        self._hull_origin = self.model.body_pos[idx.hull_body][[0, 2]].tolist()  # at qpos = 0
-        self._hull_com = self.model.body_ipos[idx.hull_body][[0, 2]].tolist()  # in hull frame
-        # Which window and tile each terrain geom is, to name the piece a leg touches.
-        self._tile_of_geom = {
-            int(g): (self._ground, t) for t, g in enumerate(idx.ground_tile_geoms)
-        }
-        self._tile_of_geom.update(
-            {int(g): (self._obstacles, t) for t, g in enumerate(idx.obstacle_tile_geoms)}
+        hull = self.index.hull_body
+        self._hull_origin = self.model.body_pos[hull][[0, 2]].copy()  # where qpos = 0
+        self._hull_com = self.model.body_ipos[hull][[0, 2]].copy()  # in the hull frame
+        self.terrains: list[Terrain | None] = [None] * n
+        self.leg_contacts = np.zeros((n, 2), dtype=bool)
+        n_tiles = self.index.leg_tile_sensors.shape[1]
+        self._hull_sensor = self.index.hull_contact_sensor
+        leg_sensors = self.index.leg_tile_sensors.ravel()
+        # Contiguous addresses read as a slice (a view), not a gather.
+        contiguous = (np.diff(leg_sensors) == 1).all()
+        self._leg_sensors = (
+            slice(leg_sensors[0], leg_sensors[-1] + 1) if contiguous else leg_sensors
         )
-        # Live views, kept because creating them costs more than the writes they serve.
-        self._ctrl = self.data.ctrl
-        self._torque_min = self.model.actuator_forcerange[:, 0]
-        self._torque_max = self.model.actuator_forcerange[:, 1]
-        self._warnings = self.data.warning.number
-        self.terrain: Terrain | None = None
-        self.leg_contacts = [False, False]
-        self._touched: list[set] = [set(), set()]  # terrain pieces each lower leg touches
+        self._touching = np.zeros((n, 2, n_tiles), dtype=bool)  # leg k on tile j, last step
+        self._placed = np.full((n, n_tiles), -1)  # piece on tile j when last read
+        self._tile_pieces = np.full((n, n_tiles), -1)  # piece on tile j now
+        self._cells = np.full((n, 2), -1)  # the window's ends, in terrain steps
+        self._record = {
+            "sensordata": np.zeros((n, frame_skip, self.model.nsensordata)),
+            _TIME: np.zeros((n, frame_skip, 1)),
+        }
 
-    # -- episode -------------------------------------------------------------------------------
+    # -- episodes ------------------------------------------------------------------------------
 
-    def reset(self, terrain: Terrain, push: float) -> None:
-        """Start on ``terrain`` in the state Box2D's walker has after a reset with ``push``."""
-        mujoco.mj_resetData(self.model, self.data)
-        self.terrain = terrain
-        self._ground.reset(self.data, ground_pieces(terrain))
-        self._obstacles.reset(self.data, obstacle_pieces(terrain))
-        qpos, qvel = self._start.at(push)
-        self.data.qpos[:] = qpos
-        self.data.qvel[:] = qvel
-        self._place_tiles()
-        mujoco.mj_forward(self.model, self.data)
-        self._touched = self._touched_pieces()
-        self.leg_contacts = [bool(pieces) for pieces in self._touched]
+    def reset(self, ids: Sequence[int], terrains: Sequence[Terrain], pushes: Sequence[float]):
+        """Start walkers ``ids`` on ``terrains``, in Box2D's settled state after ``pushes``."""
+        ids = np.asarray(ids, dtype=np.int64)
+        self.batch.reset(ids, stage=mujoco.mjtStage.mjSTAGE_NONE)
+        for i, terrain, push in zip(ids, terrains, pushes, strict=True):
+            self.terrains[i] = terrain
+            self._ground[i].reset(ground_pieces(terrain))
+            self._obstacles[i].reset(obstacle_pieces(terrain))
+            self._lidar.reset(i, terrain)
+            self.qpos[i], self.qvel[i] = self._start.at(push)
+        self._cells[ids] = -1
+        self._place_tiles(ids)
+        self.batch.forward(ids)
+        touching = self._leg_touching(self._sensordata[ids])
+        self._touching[ids], self._placed[ids] = touching, self._tile_pieces[ids]
+        # Box2D spawns the legs overlapping the ground: its listener saw both begin touching
+        # during the reset and no end since, so both flags read 1 at the settled start.
+        self.leg_contacts[ids] = True if self.contact_flag == "box2d" else touching.any(axis=-1)
 
-    def step(self, action: np.ndarray) -> StepEvents:
-        """Advance one control step under ``action`` (4 values, already clipped to [-1, 1])."""
-        model, data = self.model, self.data
+    def step(self, actions: np.ndarray) -> StepEvents:
+        """Advance every walker one control step under ``actions``, (n, 4) clipped to [-1, 1]."""
         # Box2D's motor: speed SPEED * sign(a) with torque up to MOTORS_TORQUE * |a|.
-        np.multiply(MOTOR_SPEEDS, np.sign(action), out=self._ctrl)
-        np.multiply(MOTORS_TORQUE, np.abs(action), out=self._torque_max)
-        np.negative(self._torque_max, out=self._torque_min)
-        self._place_tiles()
-        sensordata, hull = data.sensordata, self.index.hull_contact_sensor
-        # The sensors and contacts after a substep are those of the state it started from: the
-        # first substep's are the contacts at the end of the previous control step, which is
-        # what Box2D's contact listener reports.
-        mujoco.mj_step(model, data)
-        self._update_leg_contacts()
-        hull_contact = sensordata[hull] > 0
-        for _ in range(self.frame_skip - 1):
-            mujoco.mj_step(model, data)
-            hull_contact = hull_contact or sensordata[hull] > 0
-        # On a bad state MuJoCo counts a warning and resets the data; reset() clears the counts.
-        warnings = self._warnings
-        diverged = bool(warnings[_BADQPOS] or warnings[_BADQVEL] or warnings[_BADQACC])
-        return StepEvents(bool(hull_contact), diverged)
+        self._ctrl[:] = MOTOR_SPEEDS * np.sign(actions)
+        torque = MOTORS_TORQUE * np.abs(actions)
+        self._forcerange[:, :, 0] = -torque
+        self._forcerange[:, :, 1] = torque
+        self._place_tiles(np.arange(self.n))
+        start_time = self.batch.bind("time").copy()
+        record = self.batch.rollout(self.frame_skip, record=("sensordata", _TIME), out=self._record)
+        sensors = record["sensordata"]
+        # A substep's record holds the sensors of the state it started from: the first
+        # substep's are the contacts at the end of the previous control step, which is what
+        # Box2D's contact listener reports; the hull is checked at every substep.
+        hull_contact = (sensors[:, :, self._hull_sensor] > 0).any(axis=1)
+        self._update_leg_contacts(sensors[:, 0])
+        # A walker whose state went bad stops stepping, so its clock stops short.
+        expected = start_time + (self.frame_skip - 0.5) * self.model.opt.timestep
+        diverged = record[_TIME][:, -1, 0] < expected
+        return StepEvents(hull_contact, diverged)
 
-    def _place_tiles(self) -> None:
-        x = float(self.data.qpos[0]) + self._hull_origin[0]
-        self._ground.update(self.data, x - WINDOW_BEHIND, x + WINDOW_AHEAD)
-        if self._obstacles.n_tiles:
-            self._obstacles.update(self.data, x - WINDOW_BEHIND, x + WINDOW_AHEAD)
+    def _place_tiles(self, ids: np.ndarray) -> None:
+        x = self.qpos[ids, 0] + self._hull_origin[0]
+        lo, hi = x - WINDOW_BEHIND, x + WINDOW_AHEAD
+        # Every piece starts and ends on a multiple of TERRAIN_STEP, so the window's pieces
+        # change only when one of its ends crosses into another step.
+        cells = np.stack([lo // TERRAIN_STEP, hi // TERRAIN_STEP], axis=1).astype(np.int64)
+        moved = (cells != self._cells[ids]).any(axis=1)
+        for row in np.flatnonzero(moved):
+            i = ids[row]
+            self._ground[i].update(lo[row], hi[row])
+            self._obstacles[i].update(lo[row], hi[row])
+            self._tile_pieces[i] = np.concatenate(
+                [self._ground[i].placed, self._obstacles[i].placed + _OBSTACLE_PIECE]
+            )
+        self._cells[ids] = cells
 
-    def _touched_pieces(self) -> list[set]:
-        """For each lower leg, the terrain pieces (window, piece index) it touches now."""
-        touched: list[set] = [set(), set()]
-        if self.data.ncon == 0:
-            return touched
-        leg_1, leg_2 = self.index.lower_leg_geoms
-        for g1, g2 in self.data.contact.geom.tolist():
-            if leg_1 in (g1, g2):
-                leg, other = 0, g1 + g2 - leg_1
-            elif leg_2 in (g1, g2):
-                leg, other = 1, g1 + g2 - leg_2
-            else:
-                continue
-            window, tile = self._tile_of_geom[other]
-            touched[leg].add((window.kind, window.piece_on(tile)))
-        return touched
+    def _leg_touching(self, sensors: np.ndarray) -> np.ndarray:
+        """(len(sensors), 2, tiles): whether each lower leg touches each tile."""
+        return (sensors[:, self._leg_sensors] > 0).reshape(len(sensors), 2, -1)
 
-    def _update_leg_contacts(self) -> None:
-        touched = self._touched_pieces()
-        for leg, (before, now) in enumerate(zip(self._touched, touched, strict=True)):
-            if self.contact_flag == "touching":
-                self.leg_contacts[leg] = bool(now)
-            elif before - now:
-                # Box2D's EndContact clears the flag. A begin in the same step comes first (the
-                # newer contact heads Box2D's contact list), so the end wins.
-                self.leg_contacts[leg] = False
-            elif now - before:
-                self.leg_contacts[leg] = True
-        self._touched = touched
+    def _update_leg_contacts(self, sensors: np.ndarray) -> None:
+        touching, placed = self._leg_touching(sensors), self._tile_pieces.copy()
+        if self.contact_flag == "touching":
+            self.leg_contacts = touching.any(axis=-1)
+        else:
+            # A tile that changed piece ended its old contact and may begin a new one.
+            same = (placed == self._placed)[:, None, :]
+            began = (touching & ~(self._touching & same)).any(axis=-1)
+            ended = (self._touching & ~(touching & same)).any(axis=-1)
+            # Box2D's EndContact clears the flag. A begin in the same step comes first (the
+            # newer contact heads Box2D's contact list), so the end wins.
+            self.leg_contacts = np.where(ended, False, np.where(began, True, self.leg_contacts))
+        self._touching, self._placed = touching, placed
+
+    # -- snapshots -----------------------------------------------------------------------------
+
+    def get_state(self) -> dict:
+        """Everything that decides the walkers' future, as plain arrays and objects."""
+        b = self.batch
+        return {
+            "state": {f: b.bind(f).copy() for f in _STATE_FIELDS},
+            "model": {f: b.expand(f).copy() for f in _PER_WALKER_FIELDS},
+            "terrains": list(self.terrains),
+            "windows": [w.snapshot() for w in self._ground + self._obstacles],
+            "contacts": (self.leg_contacts.copy(), self._touching.copy(), self._placed.copy()),
+            "tiles": (self._tile_pieces.copy(), self._cells.copy()),
+        }
+
+    def set_state(self, state: dict) -> None:
+        """Restore a ``get_state`` snapshot taken from walkers of the same number and model."""
+        for i, terrain in enumerate(state["terrains"]):
+            self.terrains[i] = terrain
+            if terrain is not None:
+                self._ground[i].reset(ground_pieces(terrain))
+                self._obstacles[i].reset(obstacle_pieces(terrain))
+                self._lidar.reset(i, terrain)
+        for window, snapshot in zip(self._ground + self._obstacles, state["windows"], strict=True):
+            window.restore(snapshot)
+        b = self.batch
+        for field, value in state["model"].items():
+            b.expand(field)[:] = value
+        for field, value in state["state"].items():
+            b.bind(field)[:] = value
+        self.leg_contacts, self._touching, self._placed = (a.copy() for a in state["contacts"])
+        self._tile_pieces, self._cells = (a.copy() for a in state["tiles"])
+        b.forward()
 
     # -- readouts ------------------------------------------------------------------------------
 
-    def readings(self) -> Readings:
-        """The walker's state now, in Box2D's frames and signs."""
-        q, v = self.data.qpos.tolist(), self.data.qvel.tolist()
-        angle, omega = q[2], v[2]
+    def readings(self, ids=slice(None)) -> Readings:
+        """The walkers' state now, in Box2D's frames and signs."""
+        q, v = self.qpos[ids], self.qvel[ids]
+        angle, omega = q[:, 2], v[:, 2]
         # Box2D's linearVelocity is the centre of mass's: v_com = v_origin + omega x r_com.
-        c, s = math.cos(angle), math.sin(angle)
+        c, s = np.cos(angle), np.sin(angle)
         rx = c * self._hull_com[0] - s * self._hull_com[1]
         ry = s * self._hull_com[0] + c * self._hull_com[1]
         return Readings(
-            x=q[0] + self._hull_origin[0],
-            y=q[1] + self._hull_origin[1],
+            x=q[:, 0] + self._hull_origin[0],
+            y=q[:, 1] + self._hull_origin[1],
             angle=angle,
             angular_velocity=omega,
-            vx=v[0] - omega * ry,
-            vy=v[1] + omega * rx,
-            joint_angles=q[3:7],
-            joint_speeds=v[3:7],
+            vx=v[:, 0] - omega * ry,
+            vy=v[:, 1] + omega * rx,
+            joint_angles=q[:, 3:7],
+            joint_speeds=v[:, 3:7],
         )
 
-    @property
-    def hull_position(self) -> tuple[float, float]:
-        """(x, y) of the hull's frame origin, Box2D's ``hull.position``."""
-        return (
-            float(self.data.qpos[0]) + self._hull_origin[0],
-            float(self.data.qpos[1]) + self._hull_origin[1],
-        )
+    def lidar(self, ids=None) -> np.ndarray:
+        """The 10 lidar fractions from each hull's origin, (len(ids), 10)."""
+        rows = np.arange(self.n) if ids is None else np.asarray(ids)
+        x = self.qpos[rows, 0] + self._hull_origin[0]
+        y = self.qpos[rows, 1] + self._hull_origin[1]
+        return self._lidar.cast(x, y, rows)
 
-    def lidar(self) -> np.ndarray:
-        """The 10 lidar fractions from the hull's origin."""
-        x, y = self.hull_position
-        return self._lidar.cast(self.model, self.data, x, y)
+    def data(self, i: int = 0) -> mujoco.MjData:
+        """A copy of walker ``i``'s MjData, to render it or pass it to any MuJoCo function."""
+        return self.batch.get_data(i)

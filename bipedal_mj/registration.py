@@ -5,6 +5,7 @@ from __future__ import annotations
 import gymnasium as gym
 
 ENTRY_POINT = "bipedal_mj.env:PlanarBipedEnv"
+VECTOR_ENTRY_POINT = "bipedal_mj.vector:PlanarBipedVectorEnv"
 
 
 def register_envs() -> None:
@@ -17,4 +18,6 @@ def register_envs() -> None:
     }
     for env_id, spec in specs.items():
         if env_id not in gym.registry:
-            gym.register(id=env_id, entry_point=ENTRY_POINT, **spec)
+            gym.register(
+                id=env_id, entry_point=ENTRY_POINT, vector_entry_point=VECTOR_ENTRY_POINT, **spec
+            )

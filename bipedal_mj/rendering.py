@@ -46,16 +46,18 @@ class SideView:
 
     def render(self, lidar: np.ndarray | None) -> np.ndarray:
         physics = self._physics
-        x, y = physics.hull_position
+        data = physics.data(0)
+        readings = physics.readings([0])
+        x, y = float(readings.x[0]), float(readings.y[0])
         scroll = x - VIEW_W / 5  # Box2D keeps the hull a fifth of the way into its window
         physics.model.cam_pos[self._camera, 0] = scroll + VIEW_W / 2
         physics.model.cam_pos[self._camera, 2] = VIEW_H / 2
-        self._renderer.update_scene(physics.data, camera=self._camera, scene_option=self._option)
+        self._renderer.update_scene(data, camera=self._camera, scene_option=self._option)
         scene = self._renderer.scene
         self._add_box(scene, [scroll + VIEW_W / 2, 5.0, VIEW_H / 2], [VIEW_W, 0.01, VIEW_H], SKY)
-        if physics.terrain is not self._terrain:
-            self._terrain = physics.terrain
-            self._scenery = _scenery(physics.terrain)
+        if physics.terrains[0] is not self._terrain:
+            self._terrain = physics.terrains[0]
+            self._scenery = _scenery(self._terrain)
         for x_min, x_max, pos, size, quat, rgba in self._scenery:
             if x_max >= scroll and x_min <= scroll + VIEW_W:
                 self._add_box(scene, pos, size, rgba, quat)

@@ -23,23 +23,22 @@ class RewardWeights:
 
 def reward_terms(
     weights: RewardWeights,
-    x: float,
-    prev_x: float,
-    angle: float,
-    prev_angle: float,
-    action: np.ndarray,
-    fell: bool,
-) -> dict[str, float]:
-    """The step's reward terms; their sum is the reward.
+    x: np.ndarray,
+    prev_x: np.ndarray,
+    angle: np.ndarray,
+    prev_angle: np.ndarray,
+    actions: np.ndarray,
+    fell: np.ndarray,
+) -> dict[str, np.ndarray]:
+    """Each walker's reward terms, (n,) each; their sum is the reward.
 
     As in Box2D, a fall's reward is the fall penalty alone, so the other terms are zero then.
     """
-    if fell:
-        return {"reward_forward": 0.0, "reward_angle": 0.0, "reward_ctrl": 0.0,
-                "reward_fall": weights.fall}  # fmt: skip
+    up = ~fell
     return {
-        "reward_forward": weights.forward * (x - prev_x),
-        "reward_angle": -weights.angle * (abs(angle) - abs(prev_angle)),
-        "reward_ctrl": -weights.ctrl * float(np.abs(action).sum()),  # action is clipped
-        "reward_fall": 0.0,
+        "reward_forward": np.where(up, weights.forward * (x - prev_x), 0.0),
+        "reward_angle": np.where(up, -weights.angle * (np.abs(angle) - np.abs(prev_angle)), 0.0),
+        # actions are clipped to [-1, 1], as Box2D clips |a| here
+        "reward_ctrl": np.where(up, -weights.ctrl * np.abs(actions).sum(axis=-1), 0.0),
+        "reward_fall": np.where(up, 0.0, weights.fall),
     }

@@ -10,7 +10,6 @@ from __future__ import annotations
 import bisect
 from dataclasses import dataclass
 
-import mujoco
 import numpy as np
 
 from bipedal_mj.model import TILE_HALF_DEPTH, TILE_HALF_THICKNESS
@@ -59,47 +58,48 @@ def obstacle_pieces(terrain: Terrain) -> Pieces:
 
 
 class TileWindow:
-    """Places the pieces near the walker on a fixed set of mocap tiles."""
+    """Places the pieces near one walker on a fixed, contiguous block of mocap tiles.
+
+    It writes through views of that block's rows: the tiles' mocap poses (simulation state) and
+    their geoms' sizes and collision bounds (model fields, per simulation in a batch).
+    """
 
     def __init__(
-        self, kind: str, model: mujoco.MjModel, mocap_ids: np.ndarray, geom_ids: np.ndarray
+        self,
+        mocap_pos: np.ndarray,
+        mocap_quat: np.ndarray,
+        geom_size: np.ndarray,
+        geom_aabb: np.ndarray,
+        geom_rbound: np.ndarray,
     ) -> None:
-        self.kind = kind  # names the window in contact bookkeeping
-        self._model = model
-        self._mocap = mocap_ids
-        self._geoms = geom_ids
-        self.n_tiles = len(mocap_ids)
+        self._pos, self._quat = mocap_pos, mocap_quat
+        self._size, self._aabb, self._rbound = geom_size, geom_aabb, geom_rbound
+        self.n_tiles = len(mocap_pos)
+        self.placed = np.full(self.n_tiles, -1)  # piece index on each tile, -1 when parked
         self._pieces: Pieces | None = None
-        self._placed = np.full(self.n_tiles, -1)  # piece index on each tile
-        self._placed_list = self._placed.tolist()  # the same, for scalar look-ups
         self._span = (0, 0)  # pieces [first, last) placed now
         self._x_min: list[float] = []  # the pieces' extents as lists: bisect beats numpy here
         self._x_max: list[float] = []
         # Compile-time sizes and bounds, restored on reset so no episode sees an earlier one's.
-        self._fresh = (
-            model.geom_size[geom_ids].copy(),
-            model.geom_aabb[geom_ids].copy(),
-            model.geom_rbound[geom_ids].copy(),
-        )
+        self._fresh = (geom_size.copy(), geom_aabb.copy(), geom_rbound.copy())
 
-    def piece_on(self, tile: int) -> int:
-        """Index of the piece placed on ``tile``, -1 if it is parked."""
-        return self._placed_list[tile]
+    def snapshot(self) -> tuple[np.ndarray, tuple[int, int]]:
+        """Which pieces are placed where (the tiles' poses and sizes live in the simulation)."""
+        return self.placed.copy(), self._span
 
-    def reset(self, data: mujoco.MjData, pieces: Pieces) -> None:
+    def restore(self, snapshot: tuple[np.ndarray, tuple[int, int]]) -> None:
+        self.placed, self._span = snapshot[0].copy(), snapshot[1]
+
+    def reset(self, pieces: Pieces) -> None:
         self._pieces = pieces
-        self._placed[:] = -1
-        self._placed_list = self._placed.tolist()
+        self.placed[:] = -1
         self._span = (0, 0)
         self._x_min, self._x_max = pieces.x_min.tolist(), pieces.x_max.tolist()
-        data.mocap_pos[self._mocap] = [0.0, 0.0, PARKED_Z]
-        data.mocap_quat[self._mocap] = [1.0, 0.0, 0.0, 0.0]
-        geoms = self._geoms
-        size, aabb, rbound = self._fresh
-        self._model.geom_size[geoms], self._model.geom_aabb[geoms] = size, aabb
-        self._model.geom_rbound[geoms] = rbound
+        self._pos[:] = [0.0, 0.0, PARKED_Z]
+        self._quat[:] = [1.0, 0.0, 0.0, 0.0]
+        self._size[:], self._aabb[:], self._rbound[:] = self._fresh
 
-    def update(self, data: mujoco.MjData, lo: float, hi: float) -> None:
+    def update(self, lo: float, hi: float) -> None:
         """Put every piece overlapping ``[lo, hi]`` on its tile; park tiles left empty."""
         p = self._pieces
         if p is None or self.n_tiles == 0:
@@ -109,27 +109,22 @@ class TileWindow:
         if (first, last) == self._span:
             return
         self._span = (first, last)
-        wanted = np.arange(first, last)
-        if len(wanted) > self.n_tiles:
+        if last - first > self.n_tiles:
             raise RuntimeError(
-                f"{len(wanted)} terrain pieces lie within [{lo:.2f}, {hi:.2f}] but the model has "
-                f"only {self.n_tiles} tiles for them"
+                f"{last - first} terrain pieces lie within [{lo:.2f}, {hi:.2f}] but the model "
+                f"has only {self.n_tiles} tiles for them"
             )
+        wanted = np.arange(first, last)
         target = np.full(self.n_tiles, -1)
         target[wanted % self.n_tiles] = wanted
-        changed = target != self._placed
-        if not changed.any():
-            return
-        parked = self._mocap[changed & (target < 0)]
-        data.mocap_pos[parked] = [0.0, 0.0, PARKED_Z]
+        changed = target != self.placed
+        self._pos[changed & (target < 0)] = [0.0, 0.0, PARKED_Z]
         tiles = np.flatnonzero(changed & (target >= 0))
         pieces = target[tiles]
-        data.mocap_pos[self._mocap[tiles]] = p.pos[pieces]
-        data.mocap_quat[self._mocap[tiles]] = p.quat[pieces]
-        geoms = self._geoms[tiles]
-        self._model.geom_size[geoms] = p.size[pieces]
+        self._pos[tiles] = p.pos[pieces]
+        self._quat[tiles] = p.quat[pieces]
+        self._size[tiles] = p.size[pieces]
         # MuJoCo's broadphase reads these bounds, computed from the size at compile time.
-        self._model.geom_aabb[geoms, 3:] = p.size[pieces]
-        self._model.geom_rbound[geoms] = np.linalg.norm(p.size[pieces], axis=1)
-        self._placed = target
-        self._placed_list = target.tolist()
+        self._aabb[tiles, 3:] = p.size[pieces]
+        self._rbound[tiles] = np.linalg.norm(p.size[pieces], axis=1)
+        self.placed = target

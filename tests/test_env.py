@@ -5,7 +5,6 @@ import sys
 import warnings
 
 import gymnasium as gym
-import mujoco
 import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
@@ -64,7 +63,8 @@ def test_random_rollouts_stay_finite_and_in_bounds():
             assert space.contains(obs[:24].astype(np.float32)), obs
 
 
-def test_extreme_actions_never_diverge_or_warn():
+def test_extreme_actions_never_diverge_or_warn(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # MuJoCo logs every warning to MUJOCO_LOG.TXT in the cwd
     env = make().unwrapped
     rng = np.random.default_rng(0)
     env.reset(seed=0)
@@ -73,8 +73,7 @@ def test_extreme_actions_never_diverge_or_warn():
         assert np.isfinite(obs).all() and not info["diverged"]
         if term:
             env.reset()
-    warnings_raised = [w.number for w in env.physics.data.warning]
-    assert sum(warnings_raised) == 0, warnings_raised
+    assert not (tmp_path / "MUJOCO_LOG.TXT").exists()
 
 
 def test_same_seed_same_trajectory_different_seed_differs():
@@ -88,10 +87,10 @@ def test_same_seed_same_trajectory_different_seed_differs():
 def test_reset_builds_new_terrain_without_new_model():
     env = make().unwrapped
     env.reset(seed=1)
-    model, first = env.physics.model, env.physics.terrain
+    model, first = env.physics.model, env.physics.terrains[0]
     env.reset(seed=2)
     assert env.physics.model is model
-    assert not np.array_equal(first.y, env.physics.terrain.y)
+    assert not np.array_equal(first.y, env.physics.terrains[0].y)
 
 
 @pytest.mark.parametrize(
@@ -129,8 +128,8 @@ def test_leg_contacts_read_ground_under_foot_and_not_when_raised():
 def lidar_on(terrain: Terrain) -> np.ndarray:
     env = make().unwrapped
     env.reset(seed=0)
-    env.physics.reset(terrain, push=0.0)
-    return env.physics.lidar()
+    env.physics.reset([0], [terrain], [0.0])
+    return env.physics.lidar()[0]
 
 
 def test_lidar_reads_less_over_a_step_up_and_one_into_a_pit():
@@ -152,10 +151,9 @@ def test_signs_of_hull_angle_and_velocities():
     env = make(terrain_roughness=0.0).unwrapped
     env.reset(seed=0)
     physics = env.physics
-    physics.data.qpos[2] = 0.2  # pitch the nose up (counter-clockwise)
-    physics.data.qvel[:3] = [1.0, 0.5, 0.3]
-    mujoco.mj_forward(physics.model, physics.data)
-    obs, _ = env._observe()
+    physics.qpos[0, 2] = 0.2  # pitch the nose up (counter-clockwise)
+    physics.qvel[0, :3] = [1.0, 0.5, 0.3]
+    obs = env.task._observe(np.array([0]))[0][0]
     assert obs[0] == pytest.approx(0.2)
     assert obs[1] > 0 and obs[2] > 0 and obs[3] > 0
 
@@ -186,7 +184,7 @@ def test_a_fall_costs_100_and_ends_the_episode():
 def test_time_limit_truncates_at_1600():
     env = make()
     env.reset(seed=0)
-    env.unwrapped.physics.model.opt.gravity[:] = 0  # nothing falls: only the limit can end it
+    env.unwrapped.physics.batch.expand("opt.gravity")[:] = 0  # only the limit can end it
     steps, trunc = 0, False
     while not trunc and steps < 2000:
         _, _, term, trunc, _ = env.step(ZERO)
@@ -199,7 +197,7 @@ def test_reaching_the_end_terminates():
     env = make()
     env.reset(seed=0)
     physics = env.unwrapped.physics
-    physics.data.qpos[0] = TERRAIN_END_X - INIT_X + 0.05
+    physics.qpos[0, 0] = TERRAIN_END_X - INIT_X + 0.05
     _, _, term, _, info = env.step(ZERO)
     assert term and not info["fallen"]
 
@@ -211,18 +209,18 @@ def test_reaching_the_end_terminates():
         (np.array([np.inf, 0, 0, 0]), "finite"),
         (np.zeros(3), "shape"),
         (np.zeros((2, 4)), "shape"),
-        ("walk", "4 numbers"),
+        ("walk", "numbers"),
     ],
 )
 def test_bad_actions_raise_and_leave_the_state_alone(bad, message):
     env = make().unwrapped
     env.reset(seed=0)
-    before = (env.physics.data.qpos.copy(), env.physics.data.qvel.copy(), env.physics.data.time)
+    clock = env.physics.batch.bind("time")
+    before = (env.physics.qpos.copy(), env.physics.qvel.copy(), clock.copy())
     with pytest.raises(ValueError, match=message):
         env.step(bad)
-    after = (env.physics.data.qpos, env.physics.data.qvel, env.physics.data.time)
-    assert np.array_equal(before[0], after[0]) and np.array_equal(before[1], after[1])
-    assert before[2] == after[2]
+    after = (env.physics.qpos, env.physics.qvel, clock)
+    assert all(np.array_equal(b, a) for b, a in zip(before, after, strict=True))
 
 
 def test_out_of_range_actions_are_clipped():
@@ -255,7 +253,7 @@ def test_unknown_env_id_is_a_clear_error():
 def test_hardcore_course_has_obstacles_and_runs():
     env = gym.make("PlanarBipedHardcore-v0")
     env.reset(seed=0)
-    assert len(env.unwrapped.physics.terrain.boxes) > 0
+    assert len(env.unwrapped.physics.terrains[0].boxes) > 0
     for _ in range(100):
         obs, _, term, trunc, _ = env.step(env.action_space.sample())
         assert np.isfinite(obs).all()
@@ -328,7 +326,7 @@ def test_a_blown_up_simulation_ends_the_episode_with_a_flag_not_nan(tmp_path, mo
     monkeypatch.chdir(tmp_path)  # MuJoCo logs the warning to MUJOCO_LOG.TXT in the cwd
     env = make()
     env.reset(seed=0)
-    env.unwrapped.physics.data.qvel[:] = 1e12  # far past MuJoCo's velocity sanity bound
+    env.unwrapped.physics.qvel[0] = 1e12  # far past MuJoCo's velocity sanity bound
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # MuJoCo's own warning about the bad state
         obs, reward, term, trunc, info = env.step(ZERO)

@@ -1,0 +1,169 @@
+"""The native vector env: ``gymnasium.make_vec("PlanarBiped-v0", num_envs=N)``.
+
+All N walkers step together from C (``mujoco.batch``); observations, rewards and episode ends
+are computed in numpy over the batch. It behaves exactly like Gymnasium's ``SyncVectorEnv``
+over N ``PlanarBiped-v0`` envs with ``autoreset_mode=SAME_STEP``: a finished episode is reset in
+the step that ends it, the returned observation and info are the new episode's, and the last
+observation and info of the old one are in ``info["final_obs"]`` and ``info["final_info"]``
+(with ``_final_obs`` / ``_final_info`` masks). ``reset(seed=s)`` seeds env i with ``s + i``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium.utils import seeding
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from bipedal_mj.constants import FPS
+from bipedal_mj.observation import HIGH, LOW
+from bipedal_mj.physics import BipedPhysics
+from bipedal_mj.reward import RewardWeights
+from bipedal_mj.task import BipedTask, check_actions
+
+
+class PlanarBipedVectorEnv(VectorEnv):
+    """N PlanarBiped walkers in one batch; keyword arguments as ``PlanarBipedEnv``'s, plus:
+
+    Args:
+        num_envs: number of walkers.
+        max_episode_steps: the time limit (registration passes 1600, hardcore 2000).
+        nthread: threads that step the batch; 0 uses every core, 1 steps from the caller's.
+    """
+
+    metadata = {"autoreset_mode": AutoresetMode.SAME_STEP, "render_modes": [], "render_fps": FPS}
+
+    def __init__(
+        self,
+        num_envs: int,
+        max_episode_steps: int | None = None,
+        render_mode: str | None = None,
+        hardcore: bool = False,
+        forward_reward_weight: float = RewardWeights.forward,
+        angle_penalty_weight: float = RewardWeights.angle,
+        ctrl_cost_weight: float = RewardWeights.ctrl,
+        fall_penalty: float = RewardWeights.fall,
+        terrain_roughness: float = 1.0,
+        frame_skip: int = 5,
+        contact_flag: str = "box2d",
+        nthread: int = 1,
+    ) -> None:
+        if render_mode is not None:
+            raise ValueError(
+                "the native vector env does not render; record with the single env "
+                '(gymnasium.make("PlanarBiped-v0", render_mode="rgb_array"))'
+            )
+        if num_envs < 1:
+            raise ValueError(f"num_envs must be >= 1, got {num_envs}")
+        self.num_envs = num_envs
+        self.max_episode_steps = max_episode_steps
+        self.render_mode = None
+        weights = RewardWeights(
+            forward_reward_weight, angle_penalty_weight, ctrl_cost_weight, fall_penalty
+        )
+        self.physics = BipedPhysics(num_envs, frame_skip, hardcore, contact_flag, nthread)
+        self.task = BipedTask(self.physics, weights, hardcore, terrain_roughness)
+        self.single_observation_space = gym.spaces.Box(LOW, HIGH, dtype=np.float32)
+        self.single_action_space = gym.spaces.Box(-1.0, 1.0, (4,), dtype=np.float32)
+        self.observation_space = batch_space(self.single_observation_space, num_envs)
+        self.action_space = batch_space(self.single_action_space, num_envs)
+        self._rngs: list[np.random.Generator] = [None] * num_envs  # type: ignore[list-item]
+        self._elapsed = np.zeros(num_envs, dtype=np.int64)
+        self._episodes = np.zeros(num_envs, dtype=np.int64)  # episodes begun per env
+        self._episode_seed: Callable[[int, int], int] | None = None
+        self._all = np.arange(num_envs)
+        self._needs_reset = True
+
+    def seed_every_episode(self, episode_seed: Callable[[int, int], int] | None) -> None:
+        """Reset env i's k-th episode with ``seed=episode_seed(i, k)`` instead of continuing
+        its generator, so every episode can be replayed from (i, k) alone; None turns it off.
+        """
+        self._episode_seed = episode_seed
+
+    def get_state(self) -> dict:
+        """An exact snapshot: ``set_state`` of it makes the env continue bit for bit."""
+        return {
+            "task": self.task.get_state(),
+            "rngs": [rng.bit_generator.state for rng in self._rngs],
+            "elapsed": self._elapsed.copy(),
+            "episodes": self._episodes.copy(),
+            "needs_reset": self._needs_reset,
+        }
+
+    def set_state(self, state: dict) -> None:
+        if len(state["rngs"]) != self.num_envs:
+            raise ValueError(f"snapshot has {len(state['rngs'])} envs, this has {self.num_envs}")
+        self.task.set_state(state["task"])
+        for rng, rng_state in zip(self._rngs, state["rngs"], strict=True):
+            rng.bit_generator.state = rng_state
+        self._elapsed, self._episodes = state["elapsed"].copy(), state["episodes"].copy()
+        self._needs_reset = state["needs_reset"]
+
+    def _start_episodes(self, ids: np.ndarray, push: float | None = None):
+        """Reset envs ``ids`` onto new courses from their generators (or episode seeds)."""
+        if self._episode_seed is not None:
+            for i in ids:
+                seed = self._episode_seed(int(i), int(self._episodes[i]))
+                self._rngs[i] = seeding.np_random(seed)[0]
+        self._episodes[ids] += 1
+        self._elapsed[ids] = 0
+        rngs = [self._rngs[i] for i in ids]
+        return self.task.reset(ids, rngs, [push] * len(ids))
+
+    def reset(
+        self, *, seed: int | list[int | None] | None = None, options: dict | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        if seed is None or isinstance(seed, int):
+            seeds = [None if seed is None else seed + i for i in range(self.num_envs)]
+        else:
+            if len(seed) != self.num_envs:
+                raise ValueError(f"got {len(seed)} seeds for {self.num_envs} envs")
+            seeds = list(seed)
+        self._rngs = [seeding.np_random(s)[0] for s in seeds]
+        self._episodes[:] = 0
+        obs, info = self._start_episodes(self._all, (options or {}).get("push"))
+        self._needs_reset = False
+        return obs.copy(), _masked(info, np.ones(self.num_envs, dtype=bool))
+
+    def step(self, actions: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict]:
+        if self._needs_reset:
+            raise gym.error.ResetNeeded("call reset() before step()")
+        actions = check_actions(actions, (self.num_envs, 4))
+        obs, reward, terminated, info = self.task.step(actions)
+        self._elapsed += 1
+        truncated = np.zeros(self.num_envs, dtype=bool)
+        if self.max_episode_steps is not None:
+            truncated = self._elapsed >= self.max_episode_steps
+        done = terminated | truncated
+        everyone = np.ones(self.num_envs, dtype=bool)
+        if not done.any():
+            return obs.copy(), reward, terminated, truncated, _masked(info, everyone)
+        # As SyncVectorEnv in SAME_STEP mode: the finished envs report their reset's info, so
+        # keys only a step reports (the reward terms) are masked out for them.
+        ids = np.flatnonzero(done)
+        final_obs = np.full(self.num_envs, None, dtype=object)
+        final_obs[ids] = list(obs[ids].copy())
+        final_info = _masked({k: v.copy() for k, v in info.items()}, done)
+        new_obs, reset_info = self._start_episodes(ids)
+        obs[ids] = new_obs
+        out = _masked(info, everyone)
+        for key, value in reset_info.items():
+            out[key][ids] = value
+        for key in info.keys() - reset_info.keys():
+            out[key][ids] = 0
+            out[f"_{key}"][ids] = False
+        out.update(final_obs=final_obs, _final_obs=done, final_info=final_info, _final_info=done)
+        return obs.copy(), reward, terminated, truncated, out
+
+
+def _masked(info: dict[str, np.ndarray], mask: np.ndarray) -> dict[str, np.ndarray]:
+    """Gymnasium's vector info: each value where ``mask`` (zero elsewhere), and ``_key``."""
+    out: dict[str, np.ndarray] = {}
+    for key, value in info.items():
+        out[key] = np.where(mask, value, np.zeros_like(value))
+        out[f"_{key}"] = mask.copy()
+    return out
