@@ -122,12 +122,21 @@ class EpisodeSeeding(gym.Wrapper):
 
 
 def make_vector_env(env_id: str, num_envs: int, seed: int) -> gym.vector.VectorEnv:
-    """Sync vector env with SAME_STEP autoreset and per-episode seeding (see module doc).
+    """Vector env with SAME_STEP autoreset and per-episode seeding (see module doc).
 
-    The first ``reset()`` (without a seed) uses ``seed``; swap in a native batched vector env
-    here, keeping the contract above.
+    An env registered with its own batched vector env (PlanarBiped-v0's steps every copy from
+    C) gets that one, which seeds episodes and snapshots itself exactly; any other a
+    SyncVectorEnv of ``EpisodeSeeding``-wrapped copies. The first ``reset()`` uses ``seed``.
     """
-    check_env_id(env_id)
+    spec = check_env_id(env_id)
+    if spec.vector_entry_point is not None:
+        envs = gym.make_vec(env_id, num_envs=num_envs, vectorization_mode="vector_entry_point")
+        base = int(seed)
+        envs.unwrapped.seed_every_episode(
+            lambda slot, k: episode_seed(base, slot + k * num_envs)
+        )
+        envs.action_space.seed(base)
+        return envs
     envs = gym.make_vec(
         env_id,
         num_envs=num_envs,
@@ -152,17 +161,53 @@ def check_spaces(envs: gym.vector.VectorEnv) -> tuple[int, int]:
     return int(obs_space.shape[0]), int(act_space.shape[0])
 
 
-def get_env_state(envs: gym.vector.VectorEnv) -> list[dict[str, Any]]:
-    """Snapshot of every sub-env (see module doc)."""
-    return list(envs.call("get_replay_state"))
+def get_env_state(envs: gym.vector.VectorEnv) -> Any:
+    """Snapshot of the envs (see module doc), as tensors that ``torch.load`` reads safely."""
+    native = envs.unwrapped
+    if hasattr(native, "get_state"):
+        return _to_tensors({"native": native.get_state()})
+    return _to_tensors(list(envs.call("get_replay_state")))
 
 
-def set_env_state(envs: gym.vector.VectorEnv, states: list[dict[str, Any]]) -> np.ndarray:
+def set_env_state(envs: gym.vector.VectorEnv, states: Any) -> np.ndarray:
     """Restore a ``get_env_state`` snapshot; returns the current observations (num_envs, d)."""
+    states = _to_arrays(states)
+    native = envs.unwrapped
+    if isinstance(states, dict) and "native" in states:
+        if not hasattr(native, "set_state"):
+            raise ValueError("the snapshot is of a native vector env, these envs are not one")
+        native.set_state(states["native"])
+        return native.task.last_obs.copy()
     if len(states) != envs.num_envs:
         raise ValueError(f"snapshot has {len(states)} envs, vector env has {envs.num_envs}")
     envs.set_attr("replay_request", list(states))
     return np.stack(envs.call("apply_replay")).astype(np.float32)
+
+
+def _to_tensors(obj: Any) -> Any:
+    """numpy arrays inside dicts, lists and tuples as torch tensors (``weights_only`` loads)."""
+    import torch
+
+    if isinstance(obj, np.ndarray):
+        return torch.from_numpy(np.ascontiguousarray(obj))
+    if isinstance(obj, dict):
+        return {key: _to_tensors(value) for key, value in obj.items()}
+    if isinstance(obj, list | tuple):
+        return type(obj)(_to_tensors(value) for value in obj)
+    return obj
+
+
+def _to_arrays(obj: Any) -> Any:
+    """The inverse of ``_to_tensors``."""
+    import torch
+
+    if isinstance(obj, torch.Tensor):
+        return obj.numpy()
+    if isinstance(obj, dict):
+        return {key: _to_arrays(value) for key, value in obj.items()}
+    if isinstance(obj, list | tuple):
+        return type(obj)(_to_arrays(value) for value in obj)
+    return obj
 
 
 def fell(info: dict[str, Any], i: int, reward: float, terminated: bool) -> bool:

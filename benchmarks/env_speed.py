@@ -1,30 +1,39 @@
-"""Steps per second of PlanarBiped-v0 and Box2D's BipedalWalker-v3, measured in one run.
+"""Environment throughput: PlanarBiped-v0 against Box2D's BipedalWalker-v3, in one run.
 
-Both envs are made with ``gymnasium.make`` (the same wrappers) and stepped with the same
-uniform random actions, resetting whenever an episode ends, so resets are part of the cost.
-Also prints the floor: the cost of the model's MuJoCo steps alone, in C.
+Every configuration steps the same uniform random actions and resets finished episodes, so
+resets are part of the cost:
 
-    python benchmarks/env_speed.py [--steps 20000] [--repeats 3]
+- BipedalWalker-v3: single env, Gymnasium's sync and async vector envs;
+- PlanarBiped-v0: single env, Gymnasium's sync vector env, the native vector env
+  (``gymnasium.make_vec``'s default for it; one and two stepping threads);
+- the floor: the native vector env's MuJoCo substeps alone, in C, on the same walkers.
 
-The last line is the ratio (PlanarBiped-v0 / BipedalWalker-v3); the target is >= 2.
+    python benchmarks/env_speed.py [--sizes 1 8 32 128] [--steps 4000] [--no-async]
+
+The last lines are the ratios: single env against Box2D's (target >= 2), the native vector
+env against Box2D's single env (target >= 5) and against the floor (target <= 1.5).
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import platform
 import time
 
 import gymnasium as gym
-import mujoco
 import numpy as np
 
 import bipedal_mj  # noqa: F401  (registers PlanarBiped-v0)
 
+SAME_STEP = {"autoreset_mode": gym.vector.AutoresetMode.SAME_STEP}
+NATIVE = "vector_entry_point"
 
-def env_steps_per_second(env_id: str, actions: np.ndarray, seed: int = 0) -> float:
+
+def single_env(env_id: str, steps: int) -> float:
     env = gym.make(env_id)
-    env.reset(seed=seed)
+    env.reset(seed=0)
+    actions = np.random.default_rng(0).uniform(-1, 1, (steps, 4)).astype(np.float32)
     start = time.perf_counter()
     for action in actions:
         _, _, terminated, truncated, _ = env.step(action)
@@ -32,49 +41,76 @@ def env_steps_per_second(env_id: str, actions: np.ndarray, seed: int = 0) -> flo
             env.reset()
     elapsed = time.perf_counter() - start
     env.close()
-    return len(actions) / elapsed
+    return steps / elapsed
 
 
-def mujoco_floor(actions: np.ndarray, seed: int = 0) -> float:
-    """Control steps per second if only MuJoCo's substeps ran (states from a real rollout)."""
-    env = gym.make("PlanarBiped-v0").unwrapped
-    physics = env.physics
-    model, data = physics.model, physics.data
-    kind = mujoco.mjtState.mjSTATE_FULLPHYSICS
-    states = []
-    env.reset(seed=seed)
-    for action in actions[:2000]:
-        _, _, terminated, _, _ = env.step(action)
-        state = np.empty(mujoco.mj_stateSize(model, kind))
-        mujoco.mj_getState(model, data, state, kind)
-        states.append((state, data.ctrl.copy()))
-        if terminated:
-            env.reset()
-    total = 0.0
-    for state, ctrl in states:
-        mujoco.mj_setState(model, data, state, kind)
-        data.ctrl[:] = ctrl
-        start = time.perf_counter()
-        mujoco.mj_step(model, data, nstep=physics.frame_skip)
-        total += time.perf_counter() - start
-    return len(states) / total
+def vector_env(env_id: str, n: int, mode: str, kwargs: dict, steps: int) -> float:
+    envs = gym.make_vec(env_id, num_envs=n, vectorization_mode=mode, **kwargs)
+    envs.reset(seed=0)
+    n = envs.num_envs
+    actions = np.random.default_rng(0).uniform(-1, 1, (max(steps // n, 5), n, 4))
+    actions = actions.astype(np.float32)
+    start = time.perf_counter()
+    for action in actions:
+        envs.step(action)  # SAME_STEP autoreset: finished envs reset inside the step
+    elapsed = time.perf_counter() - start
+    envs.close()
+    return actions.shape[0] * n / elapsed
+
+
+def mujoco_floor(n: int, nthread: int, steps: int) -> float:
+    """Env steps per second of the native env's substeps alone: one C call per control step."""
+    envs = gym.make_vec("PlanarBiped-v0", num_envs=n, nthread=nthread)
+    envs.reset(seed=0)
+    physics = envs.unwrapped.physics
+    rng = np.random.default_rng(0)
+    for _ in range(20):  # off the start pad, into typical contact states
+        envs.step(rng.uniform(-1, 1, (n, 4)))
+    calls = max(steps // n, 5)
+    start = time.perf_counter()
+    for _ in range(calls):
+        physics.batch.rollout(physics.frame_skip, record=("sensordata",))
+    return calls * n / (time.perf_counter() - start)
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--steps", type=int, default=20000)
-    parser.add_argument("--repeats", type=int, default=3, help="best of this many runs each")
+    parser.add_argument("--sizes", type=int, nargs="+", default=[1, 8, 32, 128])
+    parser.add_argument("--steps", type=int, default=4000, help="env steps per measurement")
+    parser.add_argument("--no-async", action="store_true", help="skip Box2D's async vector env")
     args = parser.parse_args()
-    actions = np.random.default_rng(0).uniform(-1, 1, (args.steps, 4)).astype(np.float32)
-    print(f"{platform.processor() or platform.machine()}, {args.steps} random-action steps")
-    results = {}
-    for env_id in ("BipedalWalker-v3", "PlanarBiped-v0"):
-        results[env_id] = max(env_steps_per_second(env_id, actions) for _ in range(args.repeats))
-        print(f"{env_id:18s} {results[env_id]:9.0f} steps/s")
-    floor = mujoco_floor(actions)
-    print(f"{'MuJoCo floor':18s} {floor:9.0f} steps/s (the model's substeps alone, in C)")
-    ratio = results["PlanarBiped-v0"] / results["BipedalWalker-v3"]
-    print(f"ratio PlanarBiped-v0 / BipedalWalker-v3: {ratio:.2f}x")
+    print(f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, ", end="")
+    print(f"{args.steps} random-action env steps per measurement; env steps per second:")
+    row = "{:34s} {:>10.0f}"
+    box2d = single_env("BipedalWalker-v3", args.steps)
+    ours = single_env("PlanarBiped-v0", args.steps)
+    print(row.format("BipedalWalker-v3 single", box2d))
+    print(row.format("PlanarBiped-v0 single", ours))
+    configs = [  # label, env id, vectorization mode, make_vec keyword arguments
+        ("BipedalWalker-v3 sync", "BipedalWalker-v3", "sync", {}),
+        ("BipedalWalker-v3 async", "BipedalWalker-v3", "async", {}),
+        ("PlanarBiped-v0 sync", "PlanarBiped-v0", "sync", {"vector_kwargs": SAME_STEP}),
+        ("PlanarBiped-v0 native, 1 thread", "PlanarBiped-v0", NATIVE, {"nthread": 1}),
+        ("PlanarBiped-v0 native, 2 threads", "PlanarBiped-v0", NATIVE, {"nthread": 2}),
+    ]  # fmt: skip
+    best_native, floors = {}, {}
+    for n in args.sizes:
+        for label, env_id, mode, kwargs in configs:
+            if mode == "async" and (args.no_async or n > 32):
+                continue  # one process per env: 128 of them on 2 cores measure the OS
+            rate = vector_env(env_id, n, mode, kwargs, args.steps)
+            print(row.format(f"{label} N={n}", rate))
+            if mode == NATIVE:
+                threads = kwargs["nthread"]
+                floor = floors[(n, threads)] = mujoco_floor(n, threads, args.steps)
+                print(row.format(f"  MuJoCo floor N={n}, {threads} thread(s)", floor))
+                best_native[(n, threads)] = rate
+    (n, threads), rate = max(best_native.items(), key=lambda item: item[1])
+    print(f"single env / Box2D single: {ours / box2d:.2f}x (target >= 2)")
+    print(f"native vector env (N={n}, {threads} threads) / Box2D single: {rate / box2d:.2f}x "
+          "(target >= 5)")  # fmt: skip
+    print(f"MuJoCo floor / native vector env (same N, threads): {floors[(n, threads)] / rate:.2f}x "
+          "(target <= 1.5)")  # fmt: skip
 
 
 if __name__ == "__main__":

@@ -218,7 +218,7 @@ class BipedPhysics:
         return {
             "state": {f: b.bind(f).copy() for f in _STATE_FIELDS},
             "model": {f: b.expand(f).copy() for f in _PER_WALKER_FIELDS},
-            "terrains": list(self.terrains),
+            "terrains": [None if t is None else t.as_dict() for t in self.terrains],
             "windows": [w.snapshot() for w in self._ground + self._obstacles],
             "contacts": (self.leg_contacts.copy(), self._touching.copy(), self._placed.copy()),
             "tiles": (self._tile_pieces.copy(), self._cells.copy()),
@@ -226,7 +226,8 @@ class BipedPhysics:
 
     def set_state(self, state: dict) -> None:
         """Restore a ``get_state`` snapshot taken from walkers of the same number and model."""
-        for i, terrain in enumerate(state["terrains"]):
+        for i, fields in enumerate(state["terrains"]):
+            terrain = None if fields is None else Terrain(**fields)
             self.terrains[i] = terrain
             if terrain is not None:
                 self._ground[i].reset(ground_pieces(terrain))

@@ -38,6 +38,10 @@ class Terrain:
     y: np.ndarray
     boxes: np.ndarray
 
+    def as_dict(self) -> dict[str, np.ndarray]:
+        """The arrays, as ``Terrain(**d)`` takes them back (for snapshots)."""
+        return {"x": self.x.copy(), "y": self.y.copy(), "boxes": self.boxes.copy()}
+
     def height_at(self, x: float) -> float:
         """Ground polyline height at ``x`` (ignores obstacle boxes)."""
         return float(np.interp(x, self.x, self.y))

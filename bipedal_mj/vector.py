@@ -98,6 +98,7 @@ class PlanarBipedVectorEnv(VectorEnv):
         if len(state["rngs"]) != self.num_envs:
             raise ValueError(f"snapshot has {len(state['rngs'])} envs, this has {self.num_envs}")
         self.task.set_state(state["task"])
+        self._rngs = [seeding.np_random()[0] for _ in range(self.num_envs)]
         for rng, rng_state in zip(self._rngs, state["rngs"], strict=True):
             rng.bit_generator.state = rng_state
         self._elapsed, self._episodes = state["elapsed"].copy(), state["episodes"].copy()
