@@ -188,11 +188,15 @@ def train(
     resume: bool = False,
     progress: bool = True,
     log: Callable[[str], None] = print,
+    on_update: Callable[[dict[str, Any]], None] | None = None,
 ) -> dict[str, Any]:
     """Train (or, with ``resume``, continue) the run in ``run_dir``; return a summary.
 
     On resume ``cfg`` is ignored except for ``total_steps`` (to extend a run); everything
-    else comes from the checkpoint.
+    else comes from the checkpoint.  ``on_update``, if given, is called after every update
+    (logs flushed) with that update's ``updates.csv`` row plus ``recent_mean_return`` (mean
+    return of the last 100 episodes, NaN before the first); ``agents.sweep`` reports it to
+    Ray Tune.
     """
     run_dir = Path(run_dir)
     ckpt_path = run_dir / CHECKPOINT_NAME
@@ -254,6 +258,7 @@ def train(
             resumed=payload is not None,
             progress=progress,
             log=log,
+            on_update=on_update,
         )
     finally:
         envs.close()
@@ -290,9 +295,7 @@ def _payload(
 ) -> dict[str, Any]:
     from agents.checkpoint import FORMAT_VERSION
 
-    env_state = [
-        {**s, "actions": torch.from_numpy(s["actions"])} for s in get_env_state(collector.envs)
-    ]
+    env_state = get_env_state(collector.envs)
     return {
         "format_version": FORMAT_VERSION,
         "env_id": cfg.env_id,
@@ -329,6 +332,7 @@ def _loop(
     resumed: bool,
     progress: bool,
     log: Callable[[str], None],
+    on_update: Callable[[dict[str, Any]], None] | None = None,
 ) -> dict[str, Any]:
     from torch.utils.tensorboard import SummaryWriter  # slow import, only when training
 
@@ -485,6 +489,14 @@ def _loop(
                 up_file.flush()
                 checkpoint()
                 last_ckpt = time.monotonic()
+
+            # 7. Optional hook (a sweep reports to Ray Tune, which may stop the run here).
+            if on_update is not None:
+                ep_file.flush()
+                up_file.flush()
+                writer.flush()
+                mean = float(np.mean(recent)) if recent else float("nan")
+                on_update({**row, "recent_mean_return": mean})
         checkpoint()
     finally:
         bar.close()
