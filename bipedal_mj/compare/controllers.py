@@ -1,0 +1,233 @@
+"""Report section 2: the same controllers, unchanged, on both envs over the same seeds.
+
+Controllers: zero action, uniform random actions (seeded by the episode seed, so both envs see
+the same action sequence), and Box2D's hand-written walker ``BipedalWalkerHeuristics`` with the
+protocol of Gymnasium's ``bipedal_walker.py`` ``__main__``: the first action is zeros, then each
+action is the heuristic of the latest observation.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import gymnasium as gym
+import numpy as np
+
+from bipedal_mj.compare.common import ENV_IDS, SHORT, Spread, fmt, md_table
+from bipedal_mj.compare.trajectories import BOX2D_ID
+from bipedal_mj.constants import FPS
+from bipedal_mj.heuristic import HeuristicWalker
+
+CONTROLLERS = ("zero", "random", "heuristic")
+Policy = Callable[[np.ndarray], np.ndarray]
+
+
+def make_policy(name: str, seed: int) -> Policy:
+    """A fresh controller for one episode with ``seed``."""
+    if name == "zero":
+        return lambda obs: np.zeros(4, dtype=np.float32)
+    if name == "random":
+        rng = np.random.default_rng(seed)
+        return lambda obs: rng.uniform(-1, 1, 4).astype(np.float32)
+    if name == "heuristic":
+        return HeuristicWalker()
+    raise ValueError(f"unknown controller {name!r}; choose one of {CONTROLLERS}")
+
+
+@dataclass
+class Episode:
+    """One episode's outcome."""
+
+    ret: float
+    length: int
+    fallen: bool
+    distance: float  # hull x at the end minus at the start
+    observations: np.ndarray = field(repr=False)  # (length, 24), every observation seen
+
+    @property
+    def speed(self) -> float:
+        """Mean forward speed over the episode, m/s."""
+        return self.distance / (self.length / FPS) if self.length else 0.0
+
+
+def _x_and_fall(env: gym.Env, info: dict, terminated: bool) -> tuple[float, bool]:
+    if env.spec is not None and env.spec.id == BOX2D_ID:
+        u = env.unwrapped
+        x = float(u.hull.position[0])
+        return x, bool(terminated and (u.game_over or x < 0))
+    return float(info["x_position"]), bool(info["fallen"])
+
+
+def run_episode(env: gym.Env, controller: str, seed: int, max_steps: int | None = None) -> Episode:
+    """Play one episode of ``controller`` from ``reset(seed=seed)``."""
+    obs, info = env.reset(seed=seed)
+    x0, _ = _x_and_fall(env, info, False)
+    if env.spec is not None and env.spec.id == BOX2D_ID:
+        x0 = float(env.unwrapped.hull.position[0])
+    policy = make_policy(controller, seed)
+    action = np.zeros(4, dtype=np.float32)  # Gymnasium's protocol: the first action is zeros
+    total, steps, fallen, x = 0.0, 0, False, x0
+    seen = [obs]
+    while True:
+        obs, reward, terminated, truncated, info = env.step(action)
+        total += float(reward)
+        steps += 1
+        seen.append(obs)
+        x, fallen = _x_and_fall(env, info, terminated)
+        if terminated or truncated or (max_steps is not None and steps >= max_steps):
+            break
+        action = policy(obs)
+    return Episode(total, steps, fallen, x - x0, np.asarray(seen, dtype=np.float32))
+
+
+@dataclass
+class ControllerResults:
+    """Episodes per (controller, env id), all over ``seeds``."""
+
+    seeds: list[int]
+    episodes: dict[tuple[str, str], list[Episode]]
+
+    def get(self, controller: str, env_id: str) -> list[Episode]:
+        return self.episodes[(controller, env_id)]
+
+    def spread(self, controller: str, env_id: str, what: str) -> Spread:
+        eps = self.get(controller, env_id)
+        values = {
+            "return": [e.ret for e in eps],
+            "length": [e.length for e in eps],
+            "fall": [float(e.fallen) for e in eps],
+            "distance": [e.distance for e in eps],
+            "speed": [e.speed for e in eps],
+        }[what]
+        return Spread.of(values)
+
+
+def run_controllers(
+    seeds: list[int],
+    controllers: tuple[str, ...] = CONTROLLERS,
+    env_ids: tuple[str, ...] = ENV_IDS,
+    log: Callable[[str], None] = print,
+) -> ControllerResults:
+    """Every controller on every env over ``seeds``."""
+    out: dict[tuple[str, str], list[Episode]] = {}
+    for env_id in env_ids:
+        env = gym.make(env_id)
+        for c in controllers:
+            out[(c, env_id)] = [run_episode(env, c, s) for s in seeds]
+            log(f"  {c:9s} on {env_id}: {len(seeds)} episodes")
+        env.close()
+    return ControllerResults(list(seeds), out)
+
+
+@dataclass(frozen=True)
+class Check:
+    """Whether one MuJoCo statistic lies within Box2D's spread."""
+
+    what: str
+    box2d: Spread
+    mujoco: Spread
+    low: float
+    high: float
+
+    @property
+    def ok(self) -> bool:
+        return self.low <= self.mujoco.mean <= self.high
+
+
+def heuristic_checks(results: ControllerResults) -> list[Check]:
+    """The issue's test: MuJoCo's mean return, fall rate and distance within Box2D's spread.
+
+    The spread of return and distance is Box2D's episode-to-episode standard deviation around
+    its mean; that of the fall rate is the 95% binomial interval of Box2D's rate for as many
+    episodes (p +- 2 sqrt(p (1 - p) / n)).
+    """
+    checks = []
+    for what in ("return", "fall", "distance"):
+        b = results.spread("heuristic", ENV_IDS[0], what)
+        m = results.spread("heuristic", ENV_IDS[1], what)
+        if what == "fall":
+            half = 2 * np.sqrt(max(b.mean * (1 - b.mean), 0.25 / b.n) / b.n)
+        else:
+            half = b.std
+        checks.append(Check(what, b, m, b.mean - half, b.mean + half))
+    return checks
+
+
+def section(results: ControllerResults) -> tuple[str, list[Check]]:
+    """Markdown of section 2 and the heuristic checks."""
+    rows = []
+    for c in CONTROLLERS:
+        if (c, ENV_IDS[0]) not in results.episodes:
+            continue
+        for env_id in ENV_IDS:
+            s = {w: results.spread(c, env_id, w) for w in ("return", "length", "fall")}
+            d, v = results.spread(c, env_id, "distance"), results.spread(c, env_id, "speed")
+            rows.append(
+                [
+                    c,
+                    SHORT[env_id],
+                    s["return"].fmt(1),
+                    f"{s['return'].min:.1f} / {s['return'].max:.1f}",
+                    s["length"].fmt(0),
+                    fmt(s["fall"].mean, 2),
+                    d.fmt(1),
+                    v.fmt(2),
+                ]
+            )
+    seeds = results.seeds
+    text = [
+        f"Seeds {seeds[0]}-{seeds[-1]} ({len(seeds)} episodes per controller and env); the "
+        "random controller draws its actions from the episode seed, so both envs get the same "
+        "actions; the heuristic is Gymnasium's `BipedalWalkerHeuristics`, first action zeros.",
+        "",
+        md_table(
+            [
+                "controller",
+                "env",
+                "return (mean ± std)",
+                "min / max",
+                "length",
+                "fall rate",
+                "distance",
+                "speed (m/s)",
+            ],
+            rows,
+        ),
+    ]
+    checks = heuristic_checks(results) if ("heuristic", ENV_IDS[0]) in results.episodes else []
+    if checks:
+        text += [
+            "",
+            "**Heuristic walker: does PlanarBiped-v0 lie within Box2D's spread?** (return and "
+            "distance: Box2D's mean ± one episode standard deviation; fall rate: Box2D's rate ± "
+            "its 95% binomial interval for this many episodes.)",
+            "",
+            md_table(
+                ["quantity", "Box2D", "MuJoCo", "Box2D spread", "within"],
+                [
+                    [
+                        ch.what,
+                        fmt(ch.box2d.mean, 2),
+                        fmt(ch.mujoco.mean, 2),
+                        f"[{ch.low:.2f}, {ch.high:.2f}]",
+                        "yes" if ch.ok else "**no**",
+                    ]
+                    for ch in checks
+                ],
+            ),
+            "",
+            "Per seed (return Box2D / MuJoCo): "
+            + ", ".join(
+                f"{s}: {b.ret:.0f}/{m.ret:.0f}"
+                for s, b, m in zip(
+                    seeds,
+                    results.get("heuristic", ENV_IDS[0]),
+                    results.get("heuristic", ENV_IDS[1]),
+                    strict=True,
+                )
+            )
+            + ". The walk is chaotic: the same seed gives unrelated outcomes on the two envs "
+            "(and on Box2D under tiny perturbations), so only the distributions compare.",
+        ]
+    return "\n".join(text), checks

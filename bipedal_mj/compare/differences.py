@@ -1,0 +1,136 @@
+"""Report section 6: the differences that remain, each with its size (from this run) and reason."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from bipedal_mj.compare.common import ENV_IDS, md_table
+from bipedal_mj.compare.controllers import Check
+from bipedal_mj.compare.model_fit import KNOBS, read_model_values
+from bipedal_mj.constants import HIP_RANGE, KNEE_RANGE
+from bipedal_mj.observation import OBS_NAMES
+
+FIT_RESULTS = Path(__file__).resolve().parents[2] / "docs" / "comparison" / "fit_model.json"
+
+
+def _obs(stats: dict, env_id: str, name: str):
+    return stats[env_id][OBS_NAMES.index(name)]
+
+
+def section(spaces: dict, checks: list[Check], dynamics: dict, speed: dict) -> str:
+    """Markdown of section 6 from the other sections' numbers."""
+    stats = spaces["stats"]
+    b, m = ENV_IDS
+    rows = []
+    knee_b = max(abs(_obs(stats, b, n).max) for n in ("knee_1_speed", "knee_2_speed"))
+    knee_m = max(
+        max(abs(_obs(stats, m, n).max), abs(_obs(stats, m, n).min))
+        for n in ("knee_1_speed", "knee_2_speed")
+    )
+    knee_b = max(knee_b, max(abs(_obs(stats, b, n).min) for n in ("knee_1_speed", "knee_2_speed")))
+    rows.append(
+        [
+            "Motor",
+            f"largest knee speed seen: {knee_b:.2f} x target on Box2D, {knee_m:.2f} x on MuJoCo",
+            "Box2D's motor is a velocity constraint solved with the contacts and limits (impulse "
+            "clamped at 80 \\|a\\| dt), so it never exceeds its target speed; ours is a velocity "
+            "servo whose torque clamp is rewritten each control step, which contacts and limits "
+            "can push past the target within a step.",
+        ]
+    )
+    over = {}
+    for env_id in ENV_IDS:
+        hip = max(_obs(stats, env_id, f"hip_{k}_angle").max for k in (1, 2)) - HIP_RANGE[1]
+        knee = KNEE_RANGE[0] - min(_obs(stats, env_id, f"knee_{k}_angle").min - 1 for k in (1, 2))
+        over[env_id] = (hip, knee)
+    rows.append(
+        [
+            "Joint limits",
+            f"largest overshoot past the hip's upper / knee's lower limit: Box2D "
+            f"{over[b][0]:.3f} / {over[b][1]:.3f} rad, MuJoCo {over[m][0]:.3f} / "
+            f"{over[m][1]:.3f} rad",
+            "Box2D corrects limit violations by position (up to b2_angularSlop = 0.035 rad "
+            "left, no energy added); MuJoCo's limits are soft constraints (solreflimit / "
+            "solimplimit, fitted).",
+        ]
+    )
+    hold = dynamics["gaps"].get("hold", {})
+    rows.append(
+        [
+            "Contact",
+            "passive settle (`hold`): RMS gap over 1 s of hull height "
+            f"{hold.get('hull_height', 0):.4f}, hull angle {hold.get('hull_angle', 0):.4f} rad",
+            "Box2D's contacts are rigid with a 0.01 polygon skin; MuJoCo's are soft (solref, "
+            "solimp) with a margin in place of the skin, so feet sink and slip slightly "
+            "differently under load.",
+        ]
+    )
+    parted = {k: v for k, v in dynamics["partings"].items() if v[0] is not None}
+    earliest = min(parted.items(), key=lambda kv: kv[1][0]) if parted else None
+    rows.append(
+        [
+            "Trajectories",
+            f"{len(parted)} of {len(dynamics['partings'])} open-loop sequences part within the "
+            "run"
+            + (f"; earliest `{earliest[0]}` at step {earliest[1][0]:.0f}" if earliest else ""),
+            "Two solvers, not one: the differences above start it, and the walker's unstable "
+            "balance (a hull on free hinges, feet that lift off) grows it; see section 3's "
+            "'at the parting' column.",
+        ]
+    )
+    for ch in checks:
+        rows.append(
+            [
+                f"Heuristic {ch.what}",
+                f"Box2D {ch.box2d.mean:.2f}, MuJoCo {ch.mujoco.mean:.2f} (difference "
+                f"{ch.mujoco.mean - ch.box2d.mean:+.2f}; Box2D's spread "
+                f"[{ch.low:.2f}, {ch.high:.2f}])",
+                "The heuristic has no notion of balance (Gymnasium's own comment); it walks on "
+                "a knife edge, so the small differences above decide many of its episodes.",
+            ]
+        )
+    if speed:
+        ratio = speed[m]["single"] / speed[b]["single"]
+        rows.append(
+            [
+                "Speed",
+                f"single env: MuJoCo {ratio:.2f}x Box2D's steps per second",
+                "Different engines and step costs (MuJoCo takes 5 substeps per control step).",
+            ]
+        )
+    text = [md_table(["what", "size (this run)", "why"], rows), "", _model_fit_text()]
+    return "\n".join(text)
+
+
+def _model_fit_text() -> str:
+    """The fitted parameters now in the model, and the fit's result file if present."""
+    import gymnasium as gym
+
+    env = gym.make(ENV_IDS[1])
+    now = read_model_values(env.unwrapped.physics.model)
+    env.close()
+    lines = [
+        "**Model parameters that Box2D's source cannot give** (fitted by "
+        "`scripts/fit_model.py` with `mujoco.sysid` against Box2D's open-loop trajectories), "
+        "as the model has them now:",
+        "",
+    ]
+    fit = json.loads(FIT_RESULTS.read_text()) if FIT_RESULTS.is_file() else None
+    header = ["parameter", "now"] + (["before the fit", "fitted"] if fit else [])
+    rows = []
+    for k in KNOBS:
+        row = [k.name, f"{now[k.name]:.4g}"]
+        if fit:
+            row += [f"{fit['before'][k.name]:.4g}", f"{fit['fitted'][k.name]:.4g}"]
+        rows.append(row)
+    lines.append(md_table(header, rows))
+    if fit:
+        cb, ca = fit["cost_before"], fit["cost_after"]
+        lines += [
+            "",
+            f"Fit ({FIT_RESULTS.name}): tracking cost on the fit sequences {cb['fit']:.2f} -> "
+            f"{ca['fit']:.2f}, on the held-out sequences {cb['held_out']:.2f} -> "
+            f"{ca['held_out']:.2f}.",
+        ]
+    return "\n".join(lines)

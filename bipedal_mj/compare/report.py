@@ -1,0 +1,150 @@
+"""``python -m bipedal_mj compare``: runs every section on both envs and writes the report."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from bipedal_mj.compare import controllers, differences, dynamics, learning, spaces, speed
+from bipedal_mj.compare.common import BOX2D_MISSING, box2d_available, md_table
+
+SECTIONS = (
+    "1. Spaces and observations",
+    "2. Controllers",
+    "3. Dynamics",
+    "4. Learning",
+    "5. Speed",
+    "6. Known differences",
+)
+
+
+@dataclass
+class CompareOptions:
+    """What the command runs; the defaults are the command line's."""
+
+    out: Path = Path("report")
+    episodes: int = 20
+    first_seed: int = 0
+    dynamics_seeds: int = 4
+    dynamics_steps: int = 100
+    learning_steps: int = 50_000
+    learning_seeds: int = 2
+    eval_episodes: int = 10
+    speed_steps: int = 3000
+    controllers: tuple[str, ...] = field(default=controllers.CONTROLLERS)
+
+
+def build_report(
+    opts: CompareOptions, log: Callable[[str], None] = print
+) -> tuple[Path, list[list[str]]]:
+    """Run every section, write ``opts.out/report.md`` and its charts; return the path and
+    the summary rows (quantity, Box2D, MuJoCo, verdict)."""
+    if not box2d_available():
+        raise RuntimeError(BOX2D_MISSING)
+    out = Path(opts.out)
+    out.mkdir(parents=True, exist_ok=True)
+    start = time.perf_counter()
+    seeds = list(range(opts.first_seed, opts.first_seed + opts.episodes))
+
+    log(f"2. controllers, {len(seeds)} seeds")
+    results = controllers.run_controllers(seeds, opts.controllers, log=log)
+    text2, checks = controllers.section(results)
+    log("1. spaces and observations")
+    text1, sp = spaces.section(results)
+    log("3. dynamics")
+    dyn_seeds = list(range(opts.first_seed, opts.first_seed + opts.dynamics_seeds))
+    text3, dyn = dynamics.section(dyn_seeds, opts.dynamics_steps, out)
+    log("4. learning")
+    learn_seeds = list(range(opts.learning_seeds))
+    text4, learn = learning.section(
+        opts.learning_steps, learn_seeds, out, eval_episodes=opts.eval_episodes, log=log
+    )
+    log("5. speed")
+    text5, spd = speed.section(opts.speed_steps)
+    text6 = differences.section(sp, checks, dyn, spd)
+
+    summary = _summary(sp, checks, dyn, learn, spd)
+    body = [
+        "# PlanarBiped-v0 (MuJoCo) against BipedalWalker-v3 (Box2D)",
+        "",
+        f"Written by `python -m bipedal_mj compare --episodes {opts.episodes} "
+        f"--learning-steps {opts.learning_steps} --learning-seeds {opts.learning_seeds}` "
+        f"in {time.perf_counter() - start:.0f} s. Every number below comes from this run.",
+        "",
+        "## Summary",
+        "",
+        md_table(["quantity", "Box2D", "MuJoCo", "verdict"], summary),
+    ]
+    for title, text in zip(SECTIONS, (text1, text2, text3, text4, text5, text6), strict=True):
+        body += ["", f"## {title}", "", text]
+    path = out / "report.md"
+    path.write_text("\n".join(body) + "\n")
+    return path, summary
+
+
+def _summary(sp: dict, checks: list, dyn: dict, learn: dict, spd: dict) -> list[list[str]]:
+    rows = [
+        ["declared spaces", "", "", "identical" if sp["identical"] else "DIFFER"],
+        [
+            "observation indices that agree",
+            "",
+            "",
+            f"{sum(sp['agree'])} / {len(sp['agree'])}",
+        ],
+    ]
+    for ch in checks:
+        rows.append(
+            [
+                f"heuristic {ch.what}",
+                f"{ch.box2d.mean:.2f} ± {ch.box2d.std:.2f}",
+                f"{ch.mujoco.mean:.2f} ± {ch.mujoco.std:.2f}",
+                "within Box2D's spread" if ch.ok else "OUTSIDE Box2D's spread",
+            ]
+        )
+    parts = dyn["partings"]
+    late = [k for k, (step, _) in parts.items() if step is None or step > dynamics.ONE_SECOND]
+    rows.append(
+        [
+            "open-loop sequences close for the first second",
+            "",
+            "",
+            f"{len(late)} / {len(parts)} (median parting step > 50)",
+        ]
+    )
+    hold = dyn["gaps"].get("hold", {})
+    rows.append(
+        ["hold: RMS hull-height gap, 1 s", "", "", f"{hold.get('hull_height', float('nan')):.4f}"]
+    )
+    if learn:
+        ids = list(learn)
+        rows.append(
+            [
+                "PPO: final evaluation on own env",
+                f"{learn[ids[0]]['eval_own']:.1f}",
+                f"{learn[ids[1]]['eval_own']:.1f}",
+                "",
+            ]
+        )
+    if spd:
+        ids = list(spd)
+        rows.append(
+            [
+                "steps/s, single env",
+                f"{spd[ids[0]]['single']:.0f}",
+                f"{spd[ids[1]]['single']:.0f}",
+                f"{spd[ids[1]]['single'] / spd[ids[0]]['single']:.2f}x",
+            ]
+        )
+    return rows
+
+
+def format_summary(rows: list[list[str]]) -> str:
+    """The summary as aligned plain text for the terminal."""
+    header = ["quantity", "Box2D", "MuJoCo", "verdict"]
+    widths = [max(len(r[i]) for r in [header, *rows]) for i in range(4)]
+    lines = ["  ".join(c.ljust(w) for c, w in zip(header, widths, strict=True))]
+    lines.append("  ".join("-" * w for w in widths))
+    lines += ["  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)) for r in rows]
+    return "\n".join(lines)

@@ -1,0 +1,86 @@
+"""The comparison report's fast parts: heuristic walker, observation ranges, the report itself."""
+
+import numpy as np
+import pytest
+
+from tests.conftest import requires_box2d
+
+pytestmark = requires_box2d
+
+HEURISTIC_SEED = 15  # a seed on which the heuristic walks past 500 steps on PlanarBiped-v0
+
+
+@pytest.fixture(scope="module")
+def results():
+    from bipedal_mj.compare.controllers import run_controllers
+
+    return run_controllers([0, 1, 2], log=lambda _: None)
+
+
+def test_heuristic_walks_forward_without_falling_on_a_fixed_seed():
+    import gymnasium as gym
+
+    from bipedal_mj.compare.controllers import run_episode
+
+    env = gym.make("PlanarBiped-v0")
+    episode = run_episode(env, "heuristic", seed=HEURISTIC_SEED, max_steps=500)
+    assert not episode.fallen
+    assert episode.distance > 10.0  # about 1 m/s... of the 0.3-0.5 m/s it walks at on Box2D
+
+
+def test_observation_index_ranges_agree(results):
+    from bipedal_mj.compare.spaces import index_agrees, observation_stats
+    from bipedal_mj.observation import OBS_NAMES
+
+    box2d = observation_stats(results, "BipedalWalker-v3")
+    mujoco = observation_stats(results, "PlanarBiped-v0")
+    disagree = [
+        n for n, b, m in zip(OBS_NAMES, box2d, mujoco, strict=True) if not index_agrees(b, m)
+    ]
+    assert disagree == []
+
+
+def test_observations_are_equal_in_the_same_state():
+    from bipedal_mj.compare.spaces import same_state_gaps
+
+    assert same_state_gaps([0, 1, 2]).max() < 1e-4
+
+
+def test_same_random_actions_and_fall_flags_on_both(results):
+    zero_b = results.get("zero", "BipedalWalker-v3")
+    zero_m = results.get("zero", "PlanarBiped-v0")
+    # Standing still with motors free: the same episode ends (the walker collapses) on both.
+    assert [e.fallen for e in zero_b] == [e.fallen for e in zero_m]
+    assert np.all(np.isfinite([e.ret for e in results.get("random", "PlanarBiped-v0")]))
+
+
+def test_report_is_written_and_names_every_section(tmp_path):
+    from bipedal_mj.compare.report import SECTIONS, CompareOptions, build_report, format_summary
+
+    opts = CompareOptions(
+        out=tmp_path,
+        episodes=2,
+        dynamics_seeds=1,
+        dynamics_steps=30,
+        learning_steps=1024,
+        learning_seeds=1,
+        eval_episodes=1,
+        speed_steps=200,
+    )
+    path, summary = build_report(opts, log=lambda _: None)
+    text = path.read_text()
+    for title in SECTIONS:
+        assert f"## {title}" in text
+    assert "n/a" not in text.split("## 1.")[0]  # the summary has every number
+    for name in ("dynamics_hull_angle.png", "dynamics_knee_angles.png", "learning_curves.png"):
+        assert (tmp_path / name).stat().st_size > 1000
+        assert f"]({name})" in text
+    assert "heuristic return" in format_summary(summary)
+
+
+def test_cli_rejects_bad_arguments(capsys):
+    from bipedal_mj.__main__ import main
+
+    with pytest.raises(SystemExit):
+        main(["compare", "--episodes", "0"])
+    assert "--episodes" in capsys.readouterr().err
