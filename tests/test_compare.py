@@ -84,3 +84,15 @@ def test_cli_rejects_bad_arguments(capsys):
     with pytest.raises(SystemExit):
         main(["compare", "--episodes", "0"])
     assert "--episodes" in capsys.readouterr().err
+
+
+def test_aligned_trajectories_start_in_the_same_state():
+    import gymnasium as gym
+
+    from bipedal_mj.compare.sequences import hold
+    from bipedal_mj.compare.trajectories import SIGNALS, record
+
+    b, m = (record(gym.make(e), 3, hold(5)) for e in ("BipedalWalker-v3", "PlanarBiped-v0"))
+    for name in SIGNALS:
+        assert abs(b[name][0] - m[name][0]) < 1e-4, name
+    assert abs(b["hull_height"][5] - m["hull_height"][5]) < 0.02  # a passive settle tracks

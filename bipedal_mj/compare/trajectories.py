@@ -102,7 +102,11 @@ def mujoco_position(env: gym.Env) -> tuple[float, float]:
     """The hull body's frame origin in MuJoCo (x forward, z up)."""
     physics = env.unwrapped.physics
     hull = mujoco.mj_name2id(physics.model, mujoco.mjtObj.mjOBJ_BODY, "hull")
-    data = physics.data() if callable(physics.data) else physics.data  # batched: a copy
+    if callable(physics.data):  # the batched physics hands out a copy of the state only
+        data = physics.data()
+        mujoco.mj_kinematics(physics.model, data)
+    else:
+        data = physics.data
     p = data.xpos[hull]
     return float(p[0]), float(p[2])
 
