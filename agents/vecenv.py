@@ -132,9 +132,7 @@ def make_vector_env(env_id: str, num_envs: int, seed: int) -> gym.vector.VectorE
     if spec.vector_entry_point is not None:
         envs = gym.make_vec(env_id, num_envs=num_envs, vectorization_mode="vector_entry_point")
         base = int(seed)
-        envs.unwrapped.seed_every_episode(
-            lambda slot, k: episode_seed(base, slot + k * num_envs)
-        )
+        envs.unwrapped.seed_every_episode(lambda slot, k: episode_seed(base, slot + k * num_envs))
         envs.action_space.seed(base)
         return envs
     envs = gym.make_vec(
