@@ -77,9 +77,12 @@ def _closest_hit(x, y, ax, ay, bx, by) -> np.ndarray:
     ex, ey = (bx - ax)[:, None, :], (by - ay)[:, None, :]  # (n, 1, S)
     px, py = (ax - x[:, None])[:, None, :], (ay - y[:, None])[:, None, :]
     dx, dy = _DX[None, :, None], _DY[None, :, None]  # (1, N_LIDAR, 1)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        denom = dx * ey - dy * ex
-        t = (px * ey - py * ex) / denom  # along the ray, 0..1 within range
-        u = (px * dy - py * dx) / denom  # along the segment, 0..1 on it
-        hit = (t >= 0.0) & (t <= 1.0) & (u >= 0.0) & (u <= 1.0)
-    return np.where(hit, t, 1.0).min(axis=-1)
+    # Ray (x, y) + t d meets segment a + u e where t = (p x e) / (d x e), u = (p x d) / (d x e).
+    denom = dx * ey - dy * ex
+    t_num, u_num = px * ey - py * ex, px * dy - py * dx
+    # 0 <= t, u <= 1 without dividing: same sign as denom, and no larger than it.
+    sign = np.sign(denom)
+    t_num, u_num, denom = t_num * sign, u_num * sign, denom * sign
+    hit = (t_num >= 0.0) & (t_num <= denom) & (u_num >= 0.0) & (u_num <= denom) & (denom > 0)
+    t = np.divide(t_num, denom, out=np.ones_like(denom), where=hit)
+    return t.min(axis=-1)

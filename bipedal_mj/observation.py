@@ -39,24 +39,23 @@ OBS_NAMES = (
     "leg_2_contact",
 ) + tuple(f"lidar_{i}" for i in range(N_LIDAR))
 
-_HIP, _KNEE = 1 / SPEED_HIP, 1 / SPEED_KNEE
 _VX, _VY = 0.3 * (VIEWPORT_W / SCALE) / FPS, 0.3 * (VIEWPORT_H / SCALE) / FPS
+# Where hip 1, knee 1, hip 2, knee 2 go, and their scalings.
+_ANGLE_COLUMNS, _ANGLE_OFFSET = [4, 6, 9, 11], np.array([0.0, 1.0, 0.0, 1.0])
+_SPEED_COLUMNS = [5, 7, 10, 12]
+_SPEED_SCALE = np.array([1 / SPEED_HIP, 1 / SPEED_KNEE, 1 / SPEED_HIP, 1 / SPEED_KNEE])
+_CONTACT_COLUMNS = [8, 13]
 
 
 def observe(r: Readings, leg_contacts: np.ndarray, lidar: np.ndarray) -> np.ndarray:
     """Box2D's ``BipedalWalker.step`` observations, (n, 24) float32 for n walkers."""
-    q, dq = r.joint_angles, r.joint_speeds
     obs = np.empty((len(r.x), OBS_SIZE), dtype=np.float32)
     obs[:, 0] = r.angle
-    obs[:, 1] = 2.0 * r.angular_velocity / FPS
+    obs[:, 1] = (2.0 / FPS) * r.angular_velocity
     obs[:, 2] = _VX * r.vx
     obs[:, 3] = _VY * r.vy
-    for leg, base in enumerate((4, 9)):
-        hip, knee = 2 * leg, 2 * leg + 1
-        obs[:, base] = q[:, hip]
-        obs[:, base + 1] = dq[:, hip] * _HIP
-        obs[:, base + 2] = q[:, knee] + 1.0
-        obs[:, base + 3] = dq[:, knee] * _KNEE
-        obs[:, base + 4] = leg_contacts[:, leg]
+    obs[:, _ANGLE_COLUMNS] = r.joint_angles + _ANGLE_OFFSET
+    obs[:, _SPEED_COLUMNS] = r.joint_speeds * _SPEED_SCALE
+    obs[:, _CONTACT_COLUMNS] = leg_contacts
     obs[:, 14:] = lidar
     return obs

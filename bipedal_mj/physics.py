@@ -98,6 +98,7 @@ class BipedPhysics:
         self._ctrl = b.bind("ctrl")
         self._forcerange = b.expand("actuator_forcerange")  # per walker: the motors' torque
         self._sensordata = b.bind("sensordata")
+        self._time = b.bind("time")
         mocap_pos, mocap_quat = b.bind("mocap_pos"), b.bind("mocap_quat")
         size, aabb, rbound = b.expand("geom_size"), b.expand("geom_aabb"), b.expand("geom_rbound")
 
@@ -163,7 +164,7 @@ class BipedPhysics:
         self._forcerange[:, :, 0] = -torque
         self._forcerange[:, :, 1] = torque
         self._place_tiles(np.arange(self.n))
-        start_time = self.batch.bind("time").copy()
+        start_time = self._time.copy()
         record = self.batch.rollout(self.frame_skip, record=("sensordata", _TIME), out=self._record)
         sensors = record["sensordata"]
         # A substep's record holds the sensors of the state it started from: the first

@@ -34,11 +34,15 @@ def reward_terms(
 
     As in Box2D, a fall's reward is the fall penalty alone, so the other terms are zero then.
     """
-    up = ~fell
-    return {
-        "reward_forward": np.where(up, weights.forward * (x - prev_x), 0.0),
-        "reward_angle": np.where(up, -weights.angle * (np.abs(angle) - np.abs(prev_angle)), 0.0),
+    terms = {
+        "reward_forward": weights.forward * (x - prev_x),
+        "reward_angle": -weights.angle * (np.abs(angle) - np.abs(prev_angle)),
         # actions are clipped to [-1, 1], as Box2D clips |a| here
-        "reward_ctrl": np.where(up, -weights.ctrl * np.abs(actions).sum(axis=-1), 0.0),
-        "reward_fall": np.where(up, 0.0, weights.fall),
+        "reward_ctrl": -weights.ctrl * np.abs(actions).sum(axis=-1),
+        "reward_fall": np.zeros_like(x),
     }
+    if fell.any():
+        for key in terms:
+            terms[key] = np.where(fell, 0.0, terms[key])
+        terms["reward_fall"] = np.where(fell, weights.fall, 0.0)
+    return terms
