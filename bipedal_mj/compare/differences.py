@@ -33,10 +33,11 @@ def section(spaces: dict, checks: list[Check], dynamics: dict, speed: dict) -> s
         [
             "Motor",
             f"largest knee speed seen: {knee_b:.2f} x target on Box2D, {knee_m:.2f} x on MuJoCo",
-            "Box2D's motor is a velocity constraint solved with the contacts and limits (impulse "
-            "clamped at 80 \\|a\\| dt), so it never exceeds its target speed; ours is a velocity "
-            "servo whose torque clamp is rewritten each control step, which contacts and limits "
-            "can push past the target within a step.",
+            "Box2D's motor is a velocity constraint solved together with contacts and limits "
+            "(impulse clamped at 80 \\|a\\| dt): while its impulse limit holds it ends each step "
+            "exactly at the target speed (joints beyond it are driven by falls or free motors); "
+            "ours is a velocity servo whose torque clamp is rewritten each control step, which "
+            "overshoots by up to h T / I per substep while clamped.",
         ]
     )
     over = {}
@@ -133,4 +134,23 @@ def _model_fit_text() -> str:
             f"{ca['fit']:.2f}, on the held-out sequences {cb['held_out']:.2f} -> "
             f"{ca['held_out']:.2f}.",
         ]
+        falls = fit.get("heuristic_fall_rate")
+        if falls:
+            applied = all(
+                abs(now[k.name] - fit["fitted"][k.name]) < 1e-3 * (1 + abs(now[k.name]))
+                for k in KNOBS
+            )
+            lines += [
+                "",
+                f"Heuristic fall rate over seeds 0-19 with the model before the fit "
+                f"{falls['before']:.2f}, with the fit {falls['fitted']:.2f}; Box2D "
+                f"{falls['box2d']:.2f}, interval [{falls['low']:.2f}, {falls['high']:.2f}]. "
+                + (
+                    "The fit is in the model."
+                    if applied
+                    else "The fit is **not** in the model: `scripts/fit_model.py --write` only "
+                    "writes a fit that keeps that rate inside Box2D's interval and no further "
+                    "from Box2D's than before."
+                ),
+            ]
     return "\n".join(lines)
