@@ -130,6 +130,7 @@ class BipedPhysics:
         self._placed = np.full((n, n_tiles), -1)  # piece on tile j when last read
         self._tile_pieces = np.full((n, n_tiles), -1)  # piece on tile j now
         self._cells = np.full((n, 2), -1)  # the window's ends, in terrain steps
+        self._spawn_contact = np.zeros((n, 1), dtype=bool)  # Box2D's contact from the reset
         self._record = {
             "sensordata": np.zeros((n, frame_skip, self.model.nsensordata)),
             _TIME: np.zeros((n, frame_skip, 1)),
@@ -152,9 +153,13 @@ class BipedPhysics:
         self.batch.forward(ids)
         touching = self._leg_touching(self._sensordata[ids])
         self._touching[ids], self._placed[ids] = touching, self._tile_pieces[ids]
-        # Box2D spawns the legs overlapping the ground: its listener saw both begin touching
-        # during the reset and no end since, so both flags read 1 at the settled start.
-        self.leg_contacts[ids] = True if self.contact_flag == "box2d" else touching.any(axis=-1)
+        if self.contact_flag == "box2d":
+            # While Box2D snaps the legs on, they brush the ground: both flags read 1 at the
+            # settled start, and those contacts end in the next step.
+            self.leg_contacts[ids] = True
+            self._spawn_contact[ids] = True
+        else:
+            self.leg_contacts[ids] = touching.any(axis=-1)
 
     def step(self, actions: np.ndarray) -> StepEvents:
         """Advance every walker one control step under ``actions``, (n, 4) clipped to [-1, 1]."""
@@ -205,7 +210,8 @@ class BipedPhysics:
             # A tile that changed piece ended its old contact and may begin a new one.
             same = (placed == self._placed)[:, None, :]
             began = (touching & ~(self._touching & same)).any(axis=-1)
-            ended = (self._touching & ~(touching & same)).any(axis=-1)
+            ended = (self._touching & ~(touching & same)).any(axis=-1) | self._spawn_contact
+            self._spawn_contact[:] = False
             # Box2D's EndContact clears the flag. A begin in the same step comes first (the
             # newer contact heads Box2D's contact list), so the end wins.
             self.leg_contacts = np.where(ended, False, np.where(began, True, self.leg_contacts))
@@ -221,7 +227,12 @@ class BipedPhysics:
             "model": {f: b.expand(f).copy() for f in _PER_WALKER_FIELDS},
             "terrains": [None if t is None else t.as_dict() for t in self.terrains],
             "windows": [w.snapshot() for w in self._ground + self._obstacles],
-            "contacts": (self.leg_contacts.copy(), self._touching.copy(), self._placed.copy()),
+            "contacts": (
+                self.leg_contacts.copy(),
+                self._touching.copy(),
+                self._placed.copy(),
+                self._spawn_contact.copy(),
+            ),  # fmt: skip
             "tiles": (self._tile_pieces.copy(), self._cells.copy()),
         }
 
@@ -241,7 +252,8 @@ class BipedPhysics:
             b.expand(field)[:] = value
         for field, value in state["state"].items():
             b.bind(field)[:] = value
-        self.leg_contacts, self._touching, self._placed = (a.copy() for a in state["contacts"])
+        contacts = (a.copy() for a in state["contacts"])
+        self.leg_contacts, self._touching, self._placed, self._spawn_contact = contacts
         self._tile_pieces, self._cells = (a.copy() for a in state["tiles"])
         b.forward()
 
