@@ -1,4 +1,4 @@
-"""Command line: ``python -m agents train|evaluate|record|plot|demo``.
+"""Command line: ``python -m agents train|evaluate|record|plot|demo|sweep``.
 
 User errors (bad arguments, unknown env or preset, missing or mismatched checkpoint) print
 one ``error: ...`` line and exit non-zero; they never show a traceback.
@@ -106,6 +106,22 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("--seed", type=int, default=0)
     d.add_argument("--out", default="runs/demo")
     d.add_argument("--video", default=None, help="default OUT/walk.mp4")
+
+    sw = sub.add_parser("sweep", help="hyperparameter sweep on Ray Tune (resumes if OUT has one)")
+    sw.add_argument("spec", help="sweep spec YAML (see sweeps/*.yaml)")
+    sw.add_argument("--out", default=None, help="sweep folder (default sweeps/NAME)")
+    sw.add_argument(
+        "--address",
+        default=None,
+        help="join this Ray cluster (auto, HOST:PORT, ray://HOST:PORT); default: a local Ray",
+    )
+    sw.add_argument(
+        "--num-cpus",
+        type=_positive_int,
+        default=None,
+        help="CPUs of the local Ray (default: the cores available)",
+    )
+    sw.add_argument("--verbose", type=int, choices=(0, 1, 2), default=1, help="Tune's verbosity")
     return p
 
 
@@ -226,12 +242,33 @@ def cmd_demo(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_sweep(args: argparse.Namespace) -> int:
+    """Run or resume a sweep; 1 if a trial errored, 130 if trials are left to run."""
+    from agents.sweep import run_sweep
+
+    try:
+        result = run_sweep(
+            args.spec,
+            args.out,
+            address=args.address,
+            num_cpus=args.num_cpus,
+            verbose=args.verbose,
+        )
+    except KeyboardInterrupt:
+        print("interrupted; run the same sweep command again to resume", file=sys.stderr)
+        return 130
+    if result.count("error"):
+        return 1
+    return 0 if result.complete else 130
+
+
 COMMANDS = {
     "train": cmd_train,
     "evaluate": cmd_evaluate,
     "record": cmd_record,
     "plot": cmd_plot,
     "demo": cmd_demo,
+    "sweep": cmd_sweep,
 }
 
 

@@ -1,0 +1,241 @@
+"""A sweep's results from its trials' run folders: summary table (CSV + Markdown), chart.
+
+Everything is read from each trial's ``episodes.csv`` / ``updates.csv`` (the same files
+``agents.plot`` reads), not from Tune's own result files, so the numbers are those of the
+runs themselves, also across resumes.  Per trial:
+
+* ``best_avg100``: best mean return over 100 consecutive training episodes (over all
+  episodes if the trial has fewer than 100, as ``agents.evaluate`` does);
+* ``final_avg100``: mean return of the last 100 episodes;
+* ``steps_to_300`` / ``time_to_300_s``: env steps and training seconds (summed over resumes)
+  when a 100-episode mean first reached 300, the study's "solved" score; empty if never.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import statistics
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from agents.evaluate import SOLVED_SCORE, SOLVED_WINDOW
+from agents.plot import _read, smooth
+
+TRIAL_COLUMNS_BEFORE = ("trial", "status")
+TRIAL_COLUMNS_AFTER = (
+    "steps",
+    "episodes",
+    "best_avg100",
+    "final_avg100",
+    "steps_to_300",
+    "time_to_300_s",
+    "train_time_s",
+    "run_dir",
+)
+
+
+@dataclass
+class TrialRecord:
+    """One trial: its searched values, Tune's verdict and its run folder."""
+
+    name: str
+    status: str
+    """``done``, ``stopped early`` (by the scheduler), ``unfinished`` or ``error``."""
+    params: dict[str, Any]
+    run_dir: Path
+    total_steps: int
+
+
+def format_value(value: Any) -> str:
+    """Short text for a config value (trial names, tables): 4 significant digits."""
+    if isinstance(value, float):
+        return f"{value:.4g}"
+    if isinstance(value, list | tuple):
+        return "x".join(format_value(v) for v in value)
+    return str(value)
+
+
+def cumulative_time(t: np.ndarray) -> np.ndarray:
+    """``time_s`` restarts at 0 when a run resumes; add up the pieces."""
+    raw = np.asarray(t, np.float64)
+    out = raw.copy()
+    offset = 0.0
+    for i in range(1, len(raw)):
+        if raw[i] < raw[i - 1]:  # a new session: its clock started again at 0
+            offset += raw[i - 1]
+        out[i] = raw[i] + offset
+    return out
+
+
+def run_steps(run_dir: Path) -> int:
+    """Env steps a run has logged (last row of its updates.csv), 0 if none."""
+    path = Path(run_dir) / "updates.csv"
+    if not path.exists():
+        return 0
+    with open(path, newline="") as f:
+        last = None
+        for last in csv.DictReader(f):  # noqa: B007 -- we want the last row
+            pass
+    return int(last["global_step"]) if last else 0
+
+
+def _window_means(returns: np.ndarray) -> tuple[np.ndarray, int]:
+    w = min(SOLVED_WINDOW, len(returns))
+    c = np.concatenate([[0.0], np.cumsum(returns)])
+    return (c[w:] - c[:-w]) / w, w
+
+
+def trial_row(rec: TrialRecord, out_dir: Path) -> dict[str, Any]:
+    """The summary row of one trial (see the module docstring for the columns)."""
+    eps = _read(rec.run_dir / "episodes.csv") if (rec.run_dir / "episodes.csv").exists() else {}
+    ups = _read(rec.run_dir / "updates.csv") if (rec.run_dir / "updates.csv").exists() else {}
+    row: dict[str, Any] = {"trial": rec.name, "status": rec.status}
+    row.update({k: format_value(v) for k, v in rec.params.items()})
+    row.update(
+        steps=run_steps(rec.run_dir),
+        episodes=len(eps["return"]) if eps else 0,
+        best_avg100=math.nan,
+        final_avg100=math.nan,
+        steps_to_300=None,
+        time_to_300_s=None,
+        train_time_s=float(cumulative_time(ups["time_s"])[-1]) if ups else 0.0,
+    )
+    try:
+        row["run_dir"] = str(rec.run_dir.relative_to(out_dir))
+    except ValueError:
+        row["run_dir"] = str(rec.run_dir)
+    if eps:
+        r = eps["return"]
+        means, w = _window_means(r)
+        row["best_avg100"] = float(means.max())
+        row["final_avg100"] = float(means[-1])
+        if w == SOLVED_WINDOW:
+            hit = np.flatnonzero(means >= SOLVED_SCORE)
+            if hit.size:
+                i = int(hit[0]) + w - 1  # the episode completing the first solved window
+                row["steps_to_300"] = int(eps["global_step"][i])
+                row["time_to_300_s"] = float(cumulative_time(eps["time_s"])[i])
+    return row
+
+
+def group_rows(rows: Sequence[dict[str, Any]], search_keys: Sequence[str]) -> list[dict[str, Any]]:
+    """Trials that differ only in ``seed`` (or are repeats), aggregated: mean/std/min/max of
+    ``best_avg100``, how many reached 300 and their median steps to it.  Empty when every
+    group holds one trial."""
+    keys = [k for k in search_keys if k != "seed"]
+    groups: dict[tuple, list[dict[str, Any]]] = {}
+    for row in rows:
+        groups.setdefault(tuple(row[k] for k in keys), []).append(row)
+    if all(len(g) == 1 for g in groups.values()):
+        return []
+    out = []
+    for values, members in groups.items():
+        best = [m["best_avg100"] for m in members if not math.isnan(m["best_avg100"])]
+        reached = [m["steps_to_300"] for m in members if m["steps_to_300"] is not None]
+        out.append(
+            {
+                **dict(zip(keys, values, strict=True)),
+                "trials": len(members),
+                "best_avg100_mean": statistics.fmean(best) if best else math.nan,
+                "best_avg100_std": statistics.stdev(best) if len(best) > 1 else math.nan,
+                "best_avg100_min": min(best) if best else math.nan,
+                "best_avg100_max": max(best) if best else math.nan,
+                "reached_300": f"{len(reached)}/{len(members)}",
+                "median_steps_to_300": int(statistics.median(reached)) if reached else None,
+            }
+        )
+    return out
+
+
+def sort_rows(rows: Sequence[dict[str, Any]], key: str) -> list[dict[str, Any]]:
+    """Best first by ``key``; NaN last."""
+    return sorted(
+        rows, key=lambda r: (math.isnan(r[key]), -r[key] if not math.isnan(r[key]) else 0)
+    )
+
+
+def _cell(value: Any) -> str:
+    if value is None:
+        return ""
+    if isinstance(value, float):
+        return "" if math.isnan(value) else f"{value:.1f}"
+    return str(value)
+
+
+def markdown_table(rows: Sequence[dict[str, Any]], columns: Sequence[str]) -> str:
+    """A GitHub-flavoured Markdown table of ``rows`` (floats to one decimal)."""
+    lines = ["| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
+    lines += ["| " + " | ".join(_cell(r.get(c)) for c in columns) + " |" for r in rows]
+    return "\n".join(lines)
+
+
+def write_csv(rows: Sequence[dict[str, Any]], columns: Sequence[str], path: Path) -> Path:
+    """Rows as CSV (empty cells for missing values, floats at full precision)."""
+    with open(path, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(columns), extrasaction="ignore")
+        w.writeheader()
+        for r in rows:
+            w.writerow(
+                {
+                    c: ""
+                    if r.get(c) is None or (isinstance(r.get(c), float) and math.isnan(r[c]))
+                    else r[c]
+                    for c in columns
+                }
+            )
+    return path
+
+
+def plot_curves(
+    records: Sequence[TrialRecord], search_keys: Sequence[str], out: Path, window: int = 100
+) -> Path:
+    """All trials' learning curves (mean return of the last ``window`` episodes) against env
+    steps and training time; trials that differ only in seed share a colour."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    keys = [k for k in search_keys if k != "seed"] or list(search_keys)
+    labels = [", ".join(f"{k}={format_value(r.params[k])}" for k in keys) for r in records]
+    distinct = list(dict.fromkeys(labels))
+    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    fig, axes = plt.subplots(1, 2, figsize=(14, 5.5), sharey=True)
+    curves = []
+    for rec, label in zip(records, labels, strict=True):
+        path = rec.run_dir / "episodes.csv"
+        eps = _read(path) if path.exists() else {}
+        if eps:
+            curves.append((rec, label, eps, cumulative_time(eps["time_s"])))
+    longest = max((t[-1] for *_, t in curves), default=0.0)
+    unit, scale = ("hours", 3600.0) if longest > 7200 else ("minutes", 60.0)
+    if longest <= 120:
+        unit, scale = "seconds", 1.0
+    shown: set[str] = set()
+    for rec, label, eps, t in curves:
+        color = colors[distinct.index(label) % len(colors)]
+        y = smooth(eps["return"], window)
+        kw = {"color": color, "lw": 1.2, "alpha": 0.8}
+        if label not in shown:
+            kw["label"] = label or rec.name
+            shown.add(label)
+        axes[0].plot(eps["global_step"], y, **kw)
+        kw.pop("label", None)
+        axes[1].plot(t / scale, y, **kw)
+    for ax, xlabel in zip(axes, ("env steps", f"training time ({unit})"), strict=True):
+        ax.axhline(SOLVED_SCORE, color="k", ls="--", lw=0.8)
+        ax.set_xlabel(xlabel)
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel(f"mean return of the last {window} episodes")
+    if shown:
+        axes[0].legend(fontsize="small", loc="best")
+    fig.suptitle(f"{len(records)} trials (dashed: {SOLVED_SCORE:.0f}, solved)")
+    fig.tight_layout()
+    fig.savefig(out, dpi=100)
+    plt.close(fig)
+    return out
