@@ -31,16 +31,36 @@ REQUIRED_KEYS = (
 )
 
 
+# Trained policies that ship with the package, loaded by name (``evaluate ppo-seed``).
+PRETRAINED_DIR = Path(__file__).resolve().parent / "pretrained"
+
+
+def pretrained_names() -> list[str]:
+    return sorted(p.stem for p in PRETRAINED_DIR.glob("*.pt"))
+
+
 def resolve(path: str | os.PathLike) -> Path:
-    """A checkpoint file, or a run directory holding ``checkpoint.pt``."""
+    """A checkpoint file, a run directory holding ``checkpoint.pt``, or a shipped policy's name."""
     p = Path(path)
     if p.is_dir():
         p = p / CHECKPOINT_NAME
         if not p.exists():
             raise CheckpointError(f"no {CHECKPOINT_NAME} in run directory {p.parent}")
     elif not p.exists():
-        raise CheckpointError(f"checkpoint not found: {p}")
+        shipped = PRETRAINED_DIR / f"{path}.pt"
+        if shipped.exists():
+            return shipped
+        names = ", ".join(pretrained_names()) or "none"
+        raise CheckpointError(f"checkpoint not found: {p} (shipped policies: {names})")
     return p
+
+
+def export_policy(src: str | os.PathLike, dst: str | os.PathLike) -> Path:
+    """Write a run's policy alone (no optimizer or env state): small enough to ship."""
+    payload = load_checkpoint(src)
+    slim = {key: payload[key] for key in REQUIRED_KEYS}
+    slim["recent_returns"] = payload.get("recent_returns", [])
+    return save_checkpoint(dst, slim)
 
 
 def save_checkpoint(path: str | os.PathLike, payload: dict[str, Any]) -> Path:
