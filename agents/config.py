@@ -179,6 +179,19 @@ PRESETS: dict[str, Config] = {
     # per update (4 minibatches x 10 epochs), so 4x fewer gradient steps per env step and
     # fewer, larger inference batches.  Not yet shown to reach the seed preset's score.
     "fast": Config(num_envs=32, batch_size=4096, minibatch_size=1024),
+    # Solves PlanarBiped-v0 in minutes on 2 cores: the fast preset's batches with the usual
+    # long-horizon PPO settings instead of the study's (gamma 0.99, lambda 0.95, larger
+    # learning rates, 8 minibatches). Found by measuring one run at a time; see README.
+    "solve": Config(
+        num_envs=32,
+        batch_size=4096,
+        minibatch_size=512,
+        gamma=0.99,
+        gae_lambda=0.95,
+        actor_lr=3e-4,
+        critic_lr=1e-3,
+        total_steps=3_000_000,
+    ),
 }
 
 
