@@ -122,6 +122,10 @@ def build_parser() -> argparse.ArgumentParser:
         help="CPUs of the local Ray (default: the cores available)",
     )
     sw.add_argument("--verbose", type=int, choices=(0, 1, 2), default=1, help="Tune's verbosity")
+
+    ex = sub.add_parser("export", help="a run's policy alone, small enough to ship by name")
+    ex.add_argument("checkpoint", help="checkpoint file or run directory")
+    ex.add_argument("--name", required=True, help="ships as agents/pretrained/NAME.pt")
     return p
 
 
@@ -262,7 +266,18 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     return 0 if result.complete else 130
 
 
+def cmd_export(args: argparse.Namespace) -> int:
+    from agents.checkpoint import PRETRAINED_DIR, export_policy
+
+    if not args.name.replace("-", "").replace("_", "").isalnum():
+        raise UsageError(f"policy names are letters, digits, - and _; got {args.name!r}")
+    out = export_policy(args.checkpoint, PRETRAINED_DIR / f"{args.name}.pt")
+    print(f"wrote {out} ({out.stat().st_size // 1024} KiB); load it by name: {args.name}")
+    return 0
+
+
 COMMANDS = {
+    "export": cmd_export,
     "train": cmd_train,
     "evaluate": cmd_evaluate,
     "record": cmd_record,

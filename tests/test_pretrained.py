@@ -1,0 +1,45 @@
+"""Shipped policies: exported from a run, found by name, and (when shipped) walking."""
+
+import pytest
+
+from agents import checkpoint
+from agents.cli import main
+from agents.evaluate import load_policy
+
+
+@pytest.fixture()
+def pretrained_dir(tmp_path, monkeypatch):
+    monkeypatch.setattr(checkpoint, "PRETRAINED_DIR", tmp_path / "pretrained")
+    return tmp_path / "pretrained"
+
+
+def test_export_ships_a_small_policy_found_by_name(tmp_path, pretrained_dir, capsys):
+    run = tmp_path / "run"
+    args = ["train", "--steps", "2048", "--num-envs", "4", "--out", str(run), "--no-progress"]
+    assert main(args) == 0
+    assert main(["export", str(run), "--name", "tiny"]) == 0
+    shipped = pretrained_dir / "tiny.pt"
+    assert shipped.exists() and shipped.stat().st_size < (run / "checkpoint.pt").stat().st_size
+    policy, payload = load_policy("tiny")
+    assert payload["env_id"] == "PlanarBiped-v0" and "actor_opt" not in payload
+    assert main(["evaluate", "tiny", "--episodes", "2", "--num-envs", "2"]) == 0
+    assert "| 2 |" in capsys.readouterr().out
+
+
+def test_unknown_name_lists_the_shipped_ones(pretrained_dir, capsys):
+    pretrained_dir.mkdir()
+    assert main(["evaluate", "no-such-policy"]) != 0
+    assert "shipped policies" in capsys.readouterr().err
+
+
+def test_export_rejects_odd_names(tmp_path, pretrained_dir, capsys):
+    assert main(["export", str(tmp_path), "--name", "../escape"]) != 0
+    assert "names are" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("name", checkpoint.pretrained_names())
+def test_shipped_policies_walk(name):
+    from agents.evaluate import evaluate
+
+    result = evaluate(name, episodes=4, num_envs=4)
+    assert sum(result.fallen) <= 2 and sum(result.returns) / len(result.returns) > 200
