@@ -32,6 +32,7 @@ class Lidar:
         self._ground_y: np.ndarray | None = None  # (n, TERRAIN_LENGTH) polyline heights
         self._boxes: list[np.ndarray] = [np.zeros((0, 4))] * n
         self._box_x_max: list[np.ndarray] = [np.zeros(0)] * n
+        self._has_boxes = np.zeros(n, dtype=bool)
         self._n = n
 
     def reset(self, i: int, terrain: Terrain) -> None:
@@ -41,6 +42,7 @@ class Lidar:
         order = np.argsort(terrain.boxes[:, 0], kind="stable")
         self._boxes[i] = terrain.boxes[order]
         self._box_x_max[i] = self._boxes[i][:, 2]
+        self._has_boxes[i] = len(order) > 0
 
     def cast(self, x: np.ndarray, y: np.ndarray, ids: np.ndarray) -> np.ndarray:
         """Fractions of LIDAR_RANGE to the closest hit from each (x, y), (len(ids), N_LIDAR)."""
@@ -52,7 +54,7 @@ class Lidar:
         vx = vertex * TERRAIN_STEP
         vy = np.take_along_axis(heights, vertex, axis=1)
         ax, ay, bx, by = vx[:, :-1], vy[:, :-1], vx[:, 1:], vy[:, 1:]
-        if any(len(self._boxes[i]) for i in ids):
+        if self._has_boxes[ids].any():
             bax, bay, bbx, bby = self._box_edges(x, ids)
             ax, ay = np.concatenate([ax, bax], 1), np.concatenate([ay, bay], 1)
             bx, by = np.concatenate([bx, bbx], 1), np.concatenate([by, bby], 1)

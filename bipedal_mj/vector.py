@@ -164,7 +164,8 @@ class PlanarBipedVectorEnv(VectorEnv):
 def _masked(info: dict[str, np.ndarray], mask: np.ndarray) -> dict[str, np.ndarray]:
     """Gymnasium's vector info: each value where ``mask`` (zero elsewhere), and ``_key``."""
     out: dict[str, np.ndarray] = {}
+    everyone = mask.all()
     for key, value in info.items():
-        out[key] = np.where(mask, value, np.zeros_like(value))
+        out[key] = value.copy() if everyone else np.where(mask, value, np.zeros_like(value))
         out[f"_{key}"] = mask.copy()
     return out
