@@ -24,8 +24,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from agents.config import get_preset  # noqa: E402
 from agents.vecenv import check_env_id  # noqa: E402
-
-SB3_N_ENVS, SB3_N_STEPS = 32, 2048
+from benchmarks.sb3_zoo import N_ENVS as SB3_N_ENVS  # noqa: E402
+from benchmarks.sb3_zoo import N_STEPS as SB3_N_STEPS  # noqa: E402
+from benchmarks.sb3_zoo import zoo_ppo  # noqa: E402
 
 
 def ours(env_id: str, steps: int) -> float:
@@ -38,28 +39,7 @@ def ours(env_id: str, steps: int) -> float:
 
 
 def sb3(env_id: str, steps: int) -> float:
-    from stable_baselines3 import PPO
-    from stable_baselines3.common.env_util import make_vec_env
-    from stable_baselines3.common.vec_env import VecNormalize
-
-    venv = VecNormalize(
-        make_vec_env(env_id, n_envs=SB3_N_ENVS, seed=0), norm_obs=True, norm_reward=True
-    )
-    model = PPO(
-        "MlpPolicy",
-        venv,
-        n_steps=SB3_N_STEPS,
-        batch_size=64,
-        gae_lambda=0.95,
-        gamma=0.999,
-        n_epochs=10,
-        ent_coef=0.001,
-        learning_rate=2.5e-4,
-        clip_range=0.18,
-        seed=0,
-        verbose=0,
-        device="cpu",
-    )
+    model, venv = zoo_ppo(env_id)
     per_update = SB3_N_ENVS * SB3_N_STEPS
     total = math.ceil(steps / per_update) * per_update
     t0 = time.perf_counter()
