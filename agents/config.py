@@ -76,6 +76,9 @@ class Config:
     """Standardize advantages per minibatch (not in the study; common PPO practice)."""
     max_grad_norm: float | None = None
     """Clip each network's gradient norm to this; None = no clipping (not in the study)."""
+    target_kl: float | None = None
+    """Stop an update's remaining epochs once an epoch's mean approx KL exceeds this
+    (CleanRL's ``target_kl``); None = always run every epoch, as the study does."""
 
     # --- networks ----------------------------------------------------------------------------
     actor_hidden: tuple[int, ...] = (256, 128)
@@ -181,7 +184,9 @@ PRESETS: dict[str, Config] = {
     "fast": Config(num_envs=32, batch_size=4096, minibatch_size=1024),
     # Solves PlanarBiped-v0 in minutes on 2 cores: the fast preset's batches with the usual
     # long-horizon PPO settings instead of the study's (gamma 0.99, lambda 0.95, larger
-    # learning rates, 8 minibatches). Found by measuring one run at a time; see README.
+    # learning rates, 8 minibatches), guarded by gradient clipping and a KL limit (without
+    # them one run collapsed at 2.98M steps after a KL spike of 0.52). Found by measuring
+    # one run at a time; see README.
     "solve": Config(
         num_envs=32,
         batch_size=4096,
@@ -190,6 +195,8 @@ PRESETS: dict[str, Config] = {
         gae_lambda=0.95,
         actor_lr=3e-4,
         critic_lr=1e-3,
+        max_grad_norm=0.5,
+        target_kl=0.05,
         total_steps=3_000_000,
     ),
 }

@@ -81,6 +81,7 @@ def ppo_update(
         sums[name] = sums.get(name, 0.0) + float(value)
 
     for _epoch in range(cfg.update_epochs):
+        epoch_kl, epoch_minibatches = 0.0, 0
         perm = torch.from_numpy(rng.permutation(n))
         for start in range(0, n, cfg.minibatch_size):
             idx = perm[start : start + cfg.minibatch_size]
@@ -114,15 +115,16 @@ def ppo_update(
                 add("policy_loss", pg_loss)
                 add("value_loss", v_loss)
                 add("entropy", entropy)
-                add(
-                    "approx_kl",
-                    gaussian_kl(
-                        batch.mu_old[idx], batch.log_std_old[idx], mu, actor.log_std
-                    ).mean(),
-                )
+                kl = gaussian_kl(batch.mu_old[idx], batch.log_std_old[idx], mu, actor.log_std)
+                add("approx_kl", kl.mean())
+                epoch_kl += float(kl.mean())
+                epoch_minibatches += 1
                 add("clip_fraction", ((ratio - 1.0).abs() > cfg.clip_eps).float().mean())
                 if icm is not None:
                     for name, value in parts.items():
                         add(name, value)
             count += 1
+        # CleanRL's target_kl: a policy that has moved this far stops this update's epochs.
+        if cfg.target_kl is not None and epoch_kl / epoch_minibatches > cfg.target_kl:
+            break
     return {name: total / count for name, total in sums.items()}

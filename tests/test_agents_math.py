@@ -181,3 +181,44 @@ def test_icm_intrinsic_reward_falls_on_trained_transition(variant):
     # It learned that transition, not to output zero everywhere: novelty stays high.
     assert icm.intrinsic_reward(*other).mean() > 3 * after.mean()
     assert "icm_forward_loss" in parts and (variant == "forward") != ("icm_inverse_loss" in parts)
+
+
+def test_target_kl_stops_an_update_after_the_first_epoch():
+    from agents.networks import Critic
+    from agents.ppo import Batch, ppo_update
+
+    torch.manual_seed(0)
+    n, obs_dim, act_dim = 64, 3, 2
+    actor, critic = Actor(obs_dim, act_dim, (8,), 0.0), Critic(obs_dim, (8,))
+    with torch.no_grad():
+        obs = torch.randn(n, obs_dim)
+        mu = actor(obs)
+        batch = Batch(
+            obs=obs,
+            actions=mu + torch.randn(n, act_dim),
+            mu_old=mu,
+            log_std_old=actor.log_std.expand(n, act_dim).clone(),
+            advantages=torch.randn(n),
+            returns=torch.randn(n),
+            next_obs=obs,
+        )
+    steps = []
+
+    def run(target_kl):
+        cfg = Config(minibatch_size=16, update_epochs=5, actor_lr=0.05, target_kl=target_kl)
+        opt = torch.optim.Adam(actor.parameters(), lr=cfg.actor_lr)
+        original = opt.step
+        calls = [0]
+
+        def counted(*args, **kwargs):
+            calls[0] += 1
+            return original(*args, **kwargs)
+
+        opt.step = counted
+        critic_opt = torch.optim.Adam(critic.parameters(), lr=cfg.critic_lr)
+        ppo_update(cfg, actor, critic, opt, critic_opt, batch, np.random.default_rng(0))
+        steps.append(calls[0])
+
+    run(None)
+    run(1e-12)
+    assert steps == [5 * 4, 4]  # every epoch of 4 minibatches, then only the first epoch
