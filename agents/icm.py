@@ -19,7 +19,22 @@ def _half_sq_norm(x: torch.Tensor) -> torch.Tensor:
     return 0.5 * (x**2).sum(-1)
 
 
-class ForwardCuriosity(nn.Module):
+class _Curiosity(nn.Module):
+    """Shared by both variants: the intrinsic reward is eta times the forward model's error."""
+
+    eta: float
+
+    def forward_error(self, s: torch.Tensor, a: torch.Tensor, s_next: torch.Tensor) -> torch.Tensor:
+        raise NotImplementedError
+
+    @torch.no_grad()
+    def intrinsic_reward(
+        self, s: torch.Tensor, a: torch.Tensor, s_next: torch.Tensor
+    ) -> torch.Tensor:
+        return self.eta * self.forward_error(s, a, s_next)
+
+
+class ForwardCuriosity(_Curiosity):
     """The study's module: f(s_t, a_t) -> s_{t+1}, Dense 256 relu -> 256 relu -> obs_dim.
 
     L_F = 1/2 ||f(s, a) - s'||^2;  r_i = eta/2 ||f(s, a) - s'||^2.
@@ -36,12 +51,6 @@ class ForwardCuriosity(nn.Module):
         """Per-transition 1/2 ||f(s, a) - s'||^2, shape (batch,)."""
         return _half_sq_norm(self.forward_model(torch.cat([s, a], -1)) - s_next)
 
-    @torch.no_grad()
-    def intrinsic_reward(
-        self, s: torch.Tensor, a: torch.Tensor, s_next: torch.Tensor
-    ) -> torch.Tensor:
-        return self.eta * self.forward_error(s, a, s_next)
-
     def loss(
         self, s: torch.Tensor, a: torch.Tensor, s_next: torch.Tensor
     ) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
@@ -49,7 +58,7 @@ class ForwardCuriosity(nn.Module):
         return l_f, {"icm_forward_loss": l_f.detach()}
 
 
-class PathakICM(nn.Module):
+class PathakICM(_Curiosity):
     """ICM of Pathak et al. 2017 for continuous actions.
 
     Encoder phi: obs -> Dense(h, relu) -> feature_dim.  Inverse model g(phi(s), phi(s')) -> a:
@@ -79,12 +88,6 @@ class PathakICM(nn.Module):
     def forward_error(self, s: torch.Tensor, a: torch.Tensor, s_next: torch.Tensor) -> torch.Tensor:
         phi, phi_next = self.encoder(s).detach(), self.encoder(s_next).detach()
         return _half_sq_norm(self.forward_model(torch.cat([phi, a], -1)) - phi_next)
-
-    @torch.no_grad()
-    def intrinsic_reward(
-        self, s: torch.Tensor, a: torch.Tensor, s_next: torch.Tensor
-    ) -> torch.Tensor:
-        return self.eta * self.forward_error(s, a, s_next)
 
     def loss(
         self, s: torch.Tensor, a: torch.Tensor, s_next: torch.Tensor

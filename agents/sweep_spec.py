@@ -41,6 +41,7 @@ from typing import Any
 
 from agents.config import PRESETS, Config, get_preset
 from agents.errors import UsageError
+from agents.train import UPDATE_FIELDS
 
 INSTALL_HINT = 'install the sweep extra: pip install -e ".[sweep]" (Ray Tune and PyYAML)'
 SEARCH_KINDS = ("grid", "choice", "uniform", "loguniform")
@@ -52,23 +53,10 @@ SCHEDULER_KEYS = {
     "median": ("type", "metric", "mode", "grace_period", "min_samples_required"),
 }
 # What each trial reports to Tune after every update (the time axis is ``global_step``).
-REPORTED_METRICS = (
-    "return_mean_100",
-    "global_step",
-    "update",
-    "episodes",
-    "time_s",
-    "steps_per_second",
-    "value",
-    "value_target",
-    "advantage",
-    "entropy",
-    "policy_loss",
-    "value_loss",
-    "approx_kl",
-    "clip_fraction",
-    "explained_variance",
-    "intrinsic_reward",
+# Reported to Tune after every update: the last 100 episodes' mean return and updates.csv's
+# columns but the curiosity losses (NaN for plain PPO).
+REPORTED_METRICS = ("return_mean_100",) + tuple(
+    f for f in UPDATE_FIELDS if not f.startswith("icm_")
 )
 MAX_CHECKED_COMBINATIONS = 20_000
 _NAME_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]*$")
