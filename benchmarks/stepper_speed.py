@@ -27,7 +27,14 @@ from mujoco import rollout
 
 import bipedal_mj  # noqa: F401  (registers PlanarBiped-v0)
 
-STATE = mujoco.mjtState.mjSTATE_FULLPHYSICS
+STATE = mujoco.mjtState.mjSTATE_INTEGRATION  # everything mj_step reads, mocap tiles included
+PHYSICS = mujoco.mjtState.mjSTATE_FULLPHYSICS  # what rollout takes as its initial state
+# rollout takes the rest as "controls" applied before every substep: motors and the tiles.
+CONTROLS = (
+    mujoco.mjtState.mjSTATE_CTRL
+    | mujoco.mjtState.mjSTATE_MOCAP_POS
+    | mujoco.mjtState.mjSTATE_MOCAP_QUAT
+)
 
 
 def walkers(n: int, nthread: int):
@@ -40,13 +47,13 @@ def walkers(n: int, nthread: int):
     batch = envs.physics.batch
     models = [batch.get_model(i) for i in range(n)]
     datas = [batch.get_data(i) for i in range(n)]
-    states = np.stack([_state(m, d) for m, d in zip(models, datas, strict=True)])
-    return envs, models, states
+    states = np.stack([_state(m, d, STATE) for m, d in zip(models, datas, strict=True)])
+    return envs, models, datas, states
 
 
-def _state(model: mujoco.MjModel, data: mujoco.MjData) -> np.ndarray:
-    out = np.empty(mujoco.mj_stateSize(model, STATE))
-    mujoco.mj_getState(model, data, out, STATE)
+def _state(model: mujoco.MjModel, data: mujoco.MjData, spec: int) -> np.ndarray:
+    out = np.empty(mujoco.mj_stateSize(model, spec))
+    mujoco.mj_getState(model, data, out, spec)
     return out
 
 
@@ -58,12 +65,18 @@ def time_batch(envs, calls: int) -> float:
     return calls * physics.n / (time.perf_counter() - start)
 
 
-def time_rollout(models, states, nthread: int, calls: int) -> float:
+def time_rollout(models, walker_datas, nthread: int, calls: int) -> float:
+    initial = np.stack([_state(m, d, PHYSICS) for m, d in zip(models, walker_datas, strict=True)])
+    controls = np.stack([_state(m, d, CONTROLS) for m, d in zip(models, walker_datas, strict=True)])
+    controls = np.repeat(controls[:, None, :], 5, axis=1)  # the same before each substep
     datas = [mujoco.MjData(models[0]) for _ in range(nthread)]
     n = len(models)
     start = time.perf_counter()
     for _ in range(calls):
-        rollout.rollout(models, datas, states, nstep=5, persistent_pool=True)
+        rollout.rollout(
+            models, datas, initial, controls, control_spec=CONTROLS, nstep=5,
+            persistent_pool=True,
+        )  # fmt: skip
     return calls * n / (time.perf_counter() - start)
 
 
@@ -96,11 +109,11 @@ def main() -> None:
     best = ("", 0.0)
     for n in args.sizes:
         for nthread in args.threads:
-            envs, models, states = walkers(n, nthread)
+            envs, models, datas, states = walkers(n, nthread)
             calls = max(args.calls * 8 // n, 10)
             for name, rate in (
                 ("mujoco.batch", time_batch(envs, calls)),
-                ("mujoco.rollout", time_rollout(models, states, nthread, calls)),
+                ("mujoco.rollout", time_rollout(models, datas, nthread, calls)),
                 ("threaded MjData loop", time_threaded_loop(models, states, nthread, calls)),
             ):
                 print(f"N={n:4d} threads={nthread}  {name:22s} {rate:9.0f} env steps/s")
