@@ -48,6 +48,10 @@ class Config:
     torch_threads: int = 1
     """``torch.set_num_threads`` for the run.  1 is fastest for these small networks (the env
     step, not the matmuls, dominates) and leaves the other core free."""
+    env_threads: int = 1
+    """Threads that step an env's native batched vector env (PlanarBiped-v0's), 1 = the
+    training process's own. More pays only with many envs and free cores: 2 on a 2-core box
+    running one training, 1 for sweeps that run a trial per core."""
     checkpoint_every: float = 60.0
     """Seconds of training between periodic checkpoints (taken at the next update boundary);
     a checkpoint is also written at the end.  0 = after every update."""
@@ -136,6 +140,7 @@ class Config:
             "minibatch_size",
             "update_epochs",
             "torch_threads",
+            "env_threads",
             "icm_feature_dim",
         ):
             value = getattr(self, name)

@@ -221,7 +221,7 @@ def train(
     sampler = torch.Generator().manual_seed(cfg.seed + 1)
     mb_rng = np.random.default_rng([cfg.seed, 2])
 
-    envs = make_vector_env(cfg.env_id, cfg.num_envs, cfg.seed)
+    envs = make_vector_env(cfg.env_id, cfg.num_envs, cfg.seed, cfg.env_threads)
     try:
         obs_dim, act_dim = check_spaces(envs)
         arch = architecture(cfg, obs_dim, act_dim)

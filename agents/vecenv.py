@@ -121,16 +121,21 @@ class EpisodeSeeding(gym.Wrapper):
         return obs
 
 
-def make_vector_env(env_id: str, num_envs: int, seed: int) -> gym.vector.VectorEnv:
+def make_vector_env(
+    env_id: str, num_envs: int, seed: int, env_threads: int = 1
+) -> gym.vector.VectorEnv:
     """Vector env with SAME_STEP autoreset and per-episode seeding (see module doc).
 
     An env registered with its own batched vector env (PlanarBiped-v0's steps every copy from
-    C) gets that one, which seeds episodes and snapshots itself exactly; any other a
-    SyncVectorEnv of ``EpisodeSeeding``-wrapped copies. The first ``reset()`` uses ``seed``.
+    C, on ``env_threads`` threads) gets that one, which seeds episodes and snapshots itself
+    exactly; any other a SyncVectorEnv of ``EpisodeSeeding``-wrapped copies. The first
+    ``reset()`` uses ``seed``.
     """
     spec = check_env_id(env_id)
     if spec.vector_entry_point is not None:
-        envs = gym.make_vec(env_id, num_envs=num_envs, vectorization_mode="vector_entry_point")
+        envs = gym.make_vec(
+            env_id, num_envs=num_envs, vectorization_mode="vector_entry_point", nthread=env_threads
+        )
         base = int(seed)
         envs.unwrapped.seed_every_episode(lambda slot, k: episode_seed(base, slot + k * num_envs))
         envs.action_space.seed(base)
