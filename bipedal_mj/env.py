@@ -91,9 +91,6 @@ class PlanarBipedEnv(gym.Env):
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": FPS}
-    # reset() rebuilds every piece of state (tests/test_env.py checks it bit for bit), so the
-    # agents' exact-replay wrapper can reuse one instance across episodes.
-    reset_is_history_free = True
 
     def __init__(
         self,
