@@ -98,10 +98,13 @@ def build_parser() -> argparse.ArgumentParser:
     pl.add_argument("--out", default="training.png")
     pl.add_argument("--smooth", type=_positive_int, default=100, help="window in episodes")
 
-    d = sub.add_parser("demo", help="short training run, then evaluation table and video")
+    d = sub.add_parser(
+        "demo", help="the shipped walker's table and video, then a short new training run's"
+    )
+    d.add_argument("--preset", default="solve", help="preset of the new run (default solve)")
     d.add_argument("--algo", choices=ALGOS, default="ppo")
     d.add_argument("--env", default="PlanarBiped-v0")
-    d.add_argument("--steps", type=_positive_int, default=100_000)
+    d.add_argument("--steps", type=_positive_int, default=200_000)
     d.add_argument("--episodes", type=_positive_int, default=100)
     d.add_argument("--seed", type=int, default=0)
     d.add_argument("--out", default="runs/demo")
@@ -226,7 +229,8 @@ def cmd_plot(args: argparse.Namespace) -> int:
 
 
 def cmd_demo(args: argparse.Namespace) -> int:
-    """The README main job: train briefly, print the evaluation table, write a video."""
+    """The README main job: the shipped walker's table and video, then a new short run's."""
+    from agents.checkpoint import pretrained_names
     from agents.config import get_preset
     from agents.evaluate import evaluate, format_table
     from agents.record import record
@@ -235,7 +239,12 @@ def cmd_demo(args: argparse.Namespace) -> int:
 
     check_env_id(args.env)
     out = Path(args.out)
-    cfg = get_preset("seed").replace(
+    out.mkdir(parents=True, exist_ok=True)
+    if args.algo in pretrained_names() and args.env == "PlanarBiped-v0":
+        print(format_table(evaluate(args.algo, args.episodes), f"shipped policy {args.algo}"))
+        video = out / f"{args.algo}_shipped.mp4"
+        print(f"wrote {record(args.algo, video, seed=args.seed)} frames to {video}\n")
+    cfg = get_preset(args.preset).replace(
         algo=args.algo, env_id=args.env, total_steps=args.steps, seed=args.seed
     )
     resume = (out / "checkpoint.pt").exists()
