@@ -43,3 +43,16 @@ def test_shipped_policies_walk(name):
 
     result = evaluate(name, episodes=4, num_envs=4)
     assert sum(result.fallen) <= 2 and sum(result.returns) / len(result.returns) > 200
+
+
+def test_demo_shows_the_shipped_walker_then_trains_a_new_one(tmp_path, pretrained_dir, capsys):
+    run = tmp_path / "run"
+    args = ["train", "--steps", "2048", "--num-envs", "4", "--out", str(run), "--no-progress"]
+    assert main(args) == 0
+    assert main(["export", str(run), "--name", "ppo"]) == 0
+    out = tmp_path / "demo"
+    demo = ["demo", "--steps", "4096", "--episodes", "2", "--out", str(out), "--preset", "fast"]
+    assert main(demo) == 0
+    printed = capsys.readouterr().out
+    assert "shipped policy ppo" in printed and printed.count("| 2 |") == 2
+    assert (out / "ppo_shipped.mp4").stat().st_size > 0 and (out / "walk.mp4").stat().st_size > 0
