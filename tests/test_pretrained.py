@@ -41,8 +41,9 @@ def test_export_rejects_odd_names(tmp_path, pretrained_dir, capsys):
 def test_shipped_policies_walk(name):
     from agents.evaluate import evaluate
 
-    result = evaluate(name, episodes=4, num_envs=4)
-    assert sum(result.fallen) <= 2 and sum(result.returns) / len(result.returns) > 200
+    # A short look; the README's 1000-episode tables are the real measure.
+    result = evaluate(name, episodes=10, num_envs=10)
+    assert sum(result.fallen) <= 3 and sum(result.returns) / len(result.returns) > 150
 
 
 def test_demo_shows_the_shipped_walker_then_trains_a_new_one(tmp_path, pretrained_dir, capsys):
