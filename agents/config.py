@@ -187,11 +187,11 @@ PRESETS: dict[str, Config] = {
     # per update (4 minibatches x 10 epochs), so 4x fewer gradient steps per env step and
     # fewer, larger inference batches.  Not yet shown to reach the seed preset's score.
     "fast": Config(num_envs=32, batch_size=4096, minibatch_size=1024),
-    # Solves PlanarBiped-v0 in minutes on 2 cores: the fast preset's batches with the usual
+    # The shipped ``ppo`` walker's settings: the fast preset's batches with the usual
     # long-horizon PPO settings instead of the study's (gamma 0.99, lambda 0.95, larger
-    # learning rates, 8 minibatches), guarded by gradient clipping and a KL limit (without
-    # them one run collapsed at 2.98M steps after a KL spike of 0.52). Found by measuring
-    # one run at a time; see README.
+    # learning rates, 8 minibatches). Measured per seed (README): seed 0 solved PlanarBiped-v0
+    # in 3M steps / 11.4 min; another run collapsed at 2.98M after a KL spike. Adding
+    # max_grad_norm=0.5 and target_kl=0.05 kept two runs stable but at 269-280.
     "solve": Config(
         num_envs=32,
         batch_size=4096,
@@ -200,8 +200,6 @@ PRESETS: dict[str, Config] = {
         gae_lambda=0.95,
         actor_lr=3e-4,
         critic_lr=1e-3,
-        max_grad_norm=0.5,
-        target_kl=0.05,
         total_steps=3_000_000,
     ),
 }
