@@ -126,8 +126,8 @@ class BipedPhysics:
         self._leg_sensors = (
             slice(leg_sensors[0], leg_sensors[-1] + 1) if contiguous else leg_sensors
         )
-        self._touching = np.zeros((n, 2, n_tiles), dtype=bool)  # leg k on tile j, last step
-        self._placed = np.full((n, n_tiles), -1)  # piece on tile j when last read
+        self._touching_before = np.zeros((n, 2, n_tiles), dtype=bool)  # leg k on tile j, last step
+        self._pieces_before = np.full((n, n_tiles), -1)  # piece on tile j when last read
         self._tile_pieces = np.full((n, n_tiles), -1)  # piece on tile j now
         self._cells = np.full((n, 2), -1)  # the window's ends, in terrain steps
         self._spawn_contact = np.zeros((n, 1), dtype=bool)  # Box2D's contact from the reset
@@ -152,7 +152,7 @@ class BipedPhysics:
         self._place_tiles(ids)
         self.batch.forward(ids)
         touching = self._leg_touching(self._sensordata[ids])
-        self._touching[ids], self._placed[ids] = touching, self._tile_pieces[ids]
+        self._touching_before[ids], self._pieces_before[ids] = touching, self._tile_pieces[ids]
         if self.contact_flag == "box2d":
             # While Box2D snaps the legs on, they brush the ground: both flags read 1 at the
             # settled start, and those contacts end in the next step.
@@ -208,14 +208,14 @@ class BipedPhysics:
             self.leg_contacts = touching.any(axis=-1)
         else:
             # A tile that changed piece ended its old contact and may begin a new one.
-            same = (placed == self._placed)[:, None, :]
-            began = (touching & ~(self._touching & same)).any(axis=-1)
-            ended = (self._touching & ~(touching & same)).any(axis=-1) | self._spawn_contact
+            same = (placed == self._pieces_before)[:, None, :]
+            began = (touching & ~(self._touching_before & same)).any(axis=-1)
+            ended = (self._touching_before & ~(touching & same)).any(axis=-1) | self._spawn_contact
             self._spawn_contact[:] = False
             # Box2D's EndContact clears the flag. A begin in the same step comes first (the
             # newer contact heads Box2D's contact list), so the end wins.
             self.leg_contacts = np.where(ended, False, np.where(began, True, self.leg_contacts))
-        self._touching, self._placed = touching, placed
+        self._touching_before, self._pieces_before = touching, placed
 
     # -- snapshots -----------------------------------------------------------------------------
 
@@ -229,8 +229,8 @@ class BipedPhysics:
             "windows": [w.snapshot() for w in self._ground + self._obstacles],
             "contacts": (
                 self.leg_contacts.copy(),
-                self._touching.copy(),
-                self._placed.copy(),
+                self._touching_before.copy(),
+                self._pieces_before.copy(),
                 self._spawn_contact.copy(),
             ),  # fmt: skip
             "tiles": (self._tile_pieces.copy(), self._cells.copy()),
@@ -252,8 +252,9 @@ class BipedPhysics:
             b.expand(field)[:] = value
         for field, value in state["state"].items():
             b.bind(field)[:] = value
-        contacts = (a.copy() for a in state["contacts"])
-        self.leg_contacts, self._touching, self._placed, self._spawn_contact = contacts
+        flags, touching, pieces, spawn = (a.copy() for a in state["contacts"])
+        self.leg_contacts, self._touching_before, self._pieces_before = flags, touching, pieces
+        self._spawn_contact = spawn
         self._tile_pieces, self._cells = (a.copy() for a in state["tiles"])
         b.forward()
 
