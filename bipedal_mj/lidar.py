@@ -22,6 +22,7 @@ RAY_DIRECTIONS = np.stack(
 _DX, _DY = RAY_DIRECTIONS[:, 0] * LIDAR_RANGE, RAY_DIRECTIONS[:, 2] * LIDAR_RANGE  # ray ends
 # Ground segments a ray can reach: from the one under the hull to LIDAR_RANGE ahead.
 _N_SEGMENTS = int(np.ceil(LIDAR_RANGE / TERRAIN_STEP)) + 1
+_SEGMENT_VERTICES = np.arange(_N_SEGMENTS + 1)
 _MAX_BOXES = 8  # obstacle boxes within reach of the rays at once
 
 
@@ -47,12 +48,12 @@ class Lidar:
     def cast(self, x: np.ndarray, y: np.ndarray, ids: np.ndarray) -> np.ndarray:
         """Fractions of LIDAR_RANGE to the closest hit from each (x, y), (len(ids), N_LIDAR)."""
         assert self._ground_y is not None, "reset() every walker before casting"
-        heights = self._ground_y[ids]
-        n_vertices = heights.shape[1]
-        first = np.clip((x // TERRAIN_STEP).astype(np.int64), 0, n_vertices - 2)
-        vertex = np.minimum(first[:, None] + np.arange(_N_SEGMENTS + 1), n_vertices - 1)
+        n_vertices = self._ground_y.shape[1]
+        # From the segment under the hull on: the vertices' indices, gathered in one go.
+        first = np.minimum(np.maximum((x // TERRAIN_STEP).astype(np.int64), 0), n_vertices - 2)
+        vertex = np.minimum(first[:, None] + _SEGMENT_VERTICES, n_vertices - 1)
         vx = vertex * TERRAIN_STEP
-        vy = np.take_along_axis(heights, vertex, axis=1)
+        vy = self._ground_y.ravel()[vertex + (np.asarray(ids) * n_vertices)[:, None]]
         ax, ay, bx, by = vx[:, :-1], vy[:, :-1], vx[:, 1:], vy[:, 1:]
         if self._has_boxes[ids].any():
             bax, bay, bbx, bby = self._box_edges(x, ids)
