@@ -13,10 +13,16 @@ def pretrained_dir(tmp_path, monkeypatch):
     return tmp_path / "pretrained"
 
 
-def test_export_ships_a_small_policy_found_by_name(tmp_path, pretrained_dir, capsys):
+@pytest.fixture()
+def short_run(tmp_path):
     run = tmp_path / "run"
     args = ["train", "--steps", "2048", "--num-envs", "4", "--out", str(run), "--no-progress"]
     assert main(args) == 0
+    return run
+
+
+def test_export_ships_a_small_policy_found_by_name(short_run, pretrained_dir, capsys):
+    run = short_run
     assert main(["export", str(run), "--name", "tiny"]) == 0
     shipped = pretrained_dir / "tiny.pt"
     assert shipped.exists() and shipped.stat().st_size < (run / "checkpoint.pt").stat().st_size
@@ -46,11 +52,10 @@ def test_shipped_policies_walk(name):
     assert sum(result.fallen) <= 3 and sum(result.returns) / len(result.returns) > 150
 
 
-def test_demo_shows_the_shipped_walker_then_trains_a_new_one(tmp_path, pretrained_dir, capsys):
-    run = tmp_path / "run"
-    args = ["train", "--steps", "2048", "--num-envs", "4", "--out", str(run), "--no-progress"]
-    assert main(args) == 0
-    assert main(["export", str(run), "--name", "ppo"]) == 0
+def test_demo_shows_the_shipped_walker_then_trains_a_new_one(
+    tmp_path, short_run, pretrained_dir, capsys
+):
+    assert main(["export", str(short_run), "--name", "ppo"]) == 0
     out = tmp_path / "demo"
     demo = ["demo", "--steps", "4096", "--episodes", "2", "--out", str(out), "--preset", "fast"]
     assert main(demo) == 0
