@@ -52,6 +52,9 @@ class SideView:
         scroll = x - VIEW_W / 5  # Box2D keeps the hull a fifth of the way into its window
         physics.model.cam_pos[self._camera, 0] = scroll + VIEW_W / 2
         physics.model.cam_pos[self._camera, 2] = VIEW_H / 2
+        # The batch hands over the state; compute the poses (and the moved camera's) here.
+        mujoco.mj_kinematics(physics.model, data)
+        mujoco.mj_camlight(physics.model, data)
         self._renderer.update_scene(data, camera=self._camera, scene_option=self._option)
         scene = self._renderer.scene
         self._add_box(scene, [scroll + VIEW_W / 2, 5.0, VIEW_H / 2], [VIEW_W, 0.01, VIEW_H], SKY)

@@ -293,9 +293,15 @@ def test_headless_render_is_not_blank_and_mp4_has_every_frame(tmp_path):
 
     env = make(render_mode="rgb_array")
     env.reset(seed=0)
-    frame = env.render()
-    assert frame.shape == (400, 600, 3) and frame.dtype == np.uint8
-    assert frame.std() > 10 and len(np.unique(frame.reshape(-1, 3), axis=0)) > 5
+    for _ in range(60):  # off the start, so the view has scrolled
+        env.step(np.array([0.3, 0.0, -0.3, 0.0]))
+    frame = env.render().astype(int)
+    assert frame.shape == (400, 600, 3)
+    sky, ground = frame[:40].reshape(-1, 3), frame[-40:].reshape(-1, 3)
+    assert (sky[:, 2] > sky[:, 1] + 20).mean() > 0.95  # bluish sky above
+    assert (ground[:, 1] > ground[:, 2] + 30).mean() > 0.95  # green ground below
+    purple = (frame[..., 2] > frame[..., 1] + 60) & (frame[..., 0] > frame[..., 1] + 30)
+    assert purple[:, 60:240].sum() > 300  # the hull, a fifth of the way in as Box2D draws it
     env.close()
     out = tmp_path / "walk.mp4"
     frames = record_video(out, seed=0, max_steps=30)
