@@ -260,9 +260,10 @@ class BipedPhysics:
 
     # -- readouts ------------------------------------------------------------------------------
 
-    def readings(self, ids=slice(None)) -> Readings:
-        """The walkers' state now, in Box2D's frames and signs."""
-        q, v = self.qpos[ids], self.qvel[ids]
+    def readings(self, ids=None) -> Readings:
+        """The walkers' (all, or ``ids``) state now, in Box2D's frames and signs; copies."""
+        rows = np.arange(self.n) if ids is None else np.asarray(ids)
+        q, v = self.qpos[rows], self.qvel[rows]  # fancy indexing: copies, not live views
         angle, omega = q[:, 2], v[:, 2]
         # Box2D's linearVelocity is the centre of mass's: v_com = v_origin + omega x r_com.
         c, s = np.cos(angle), np.sin(angle)
