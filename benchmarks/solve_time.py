@@ -86,7 +86,13 @@ def main() -> None:
     print(f"ours ({args.preset} preset) on {args.env}: {ours_s / 60:.1f} min, {ours_steps} steps")
     sb3_s, sb3_steps = sb3(args.sb3_env, args.max_minutes, args.seed)
     print(f"SB3 PPO (RL Zoo) on {args.sb3_env}: {sb3_s / 60:.1f} min, {sb3_steps} steps")
-    print(f"time to a 100-episode average of {TARGET:.0f}, SB3 / ours: {sb3_s / ours_s:.2f}x")
+    if math.isinf(sb3_s) and math.isfinite(ours_s):
+        ratio = f"> {60 * args.max_minutes / ours_s:.2f}x (SB3 did not reach it within the cap)"
+    elif math.isinf(ours_s):
+        ratio = "undefined (ours did not reach it within the cap)"
+    else:
+        ratio = f"{sb3_s / ours_s:.2f}x"
+    print(f"time to a 100-episode average of {TARGET:.0f}, SB3 / ours: {ratio}")
 
 
 if __name__ == "__main__":
