@@ -42,10 +42,6 @@ class TileBlock:
     mocap: slice
     geoms: slice
 
-    @property
-    def n(self) -> int:
-        return self.mocap.stop - self.mocap.start
-
 
 @dataclass(frozen=True)
 class ModelIndex:
@@ -55,8 +51,8 @@ class ModelIndex:
     ground_tiles: TileBlock
     obstacle_tiles: TileBlock
     hull_contact_sensor: int  # sensordata address
-    # (2, ground + obstacle tiles) sensordata addresses: does lower leg k touch tile j?
-    leg_tile_sensors: np.ndarray
+    # sensordata slice of the (2, ground + obstacle tiles) "does lower leg k touch tile j?"
+    leg_tile_sensors: slice
     terrain_group: int  # geom group of the tiles
 
 
@@ -103,17 +99,18 @@ def build_model(
             slice(int(mocap[0]), int(mocap[-1]) + 1), slice(int(geoms[0]), int(geoms[-1]) + 1)
         )
 
+    adrs = [
+        sensor_adr(f"{leg}_on_{name}") for leg in ("lower_leg_1", "lower_leg_2") for name in tiles
+    ]
+    # Added one after another, so they read as one slice (a view) rather than a gather.
+    assert not adrs or np.array_equal(np.diff(adrs), np.ones(len(adrs) - 1))
+    leg_sensors = slice(adrs[0], adrs[-1] + 1) if adrs else slice(0, 0)
     index = ModelIndex(
         hull_body=obj_id(mujoco.mjtObj.mjOBJ_BODY, "hull"),
         ground_tiles=block(tiles[:n_ground_tiles]),
         obstacle_tiles=block(tiles[n_ground_tiles:]),
         hull_contact_sensor=sensor_adr("hull_contact"),
-        leg_tile_sensors=np.array(
-            [
-                [sensor_adr(f"{leg}_on_{name}") for name in tiles]
-                for leg in ("lower_leg_1", "lower_leg_2")
-            ]
-        ),  # fmt: skip
+        leg_tile_sensors=leg_sensors,
         terrain_group=int(terrain_class.geom.group),
     )
     return model, index

@@ -118,14 +118,9 @@ class BipedPhysics:
         self._hull_com = self.model.body_ipos[hull][[0, 2]].copy()  # in the hull frame
         self.terrains: list[Terrain | None] = [None] * n
         self.leg_contacts = np.zeros((n, 2), dtype=bool)
-        n_tiles = self.index.leg_tile_sensors.shape[1]
+        n_tiles = self._ground[0].n_tiles + self._obstacles[0].n_tiles
         self._hull_sensor = self.index.hull_contact_sensor
-        leg_sensors = self.index.leg_tile_sensors.ravel()
-        # Contiguous addresses read as a slice (a view), not a gather.
-        contiguous = (np.diff(leg_sensors) == 1).all()
-        self._leg_sensors = (
-            slice(leg_sensors[0], leg_sensors[-1] + 1) if contiguous else leg_sensors
-        )
+        self._leg_sensors = self.index.leg_tile_sensors
         self._touching_before = np.zeros((n, 2, n_tiles), dtype=bool)  # leg k on tile j, last step
         self._pieces_before = np.full((n, n_tiles), -1)  # piece on tile j when last read
         self._tile_pieces = np.full((n, n_tiles), -1)  # piece on tile j now

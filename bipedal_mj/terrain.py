@@ -42,10 +42,6 @@ class Terrain:
         """The arrays, as ``Terrain(**d)`` takes them back (for snapshots)."""
         return {"x": self.x.copy(), "y": self.y.copy(), "boxes": self.boxes.copy()}
 
-    def height_at(self, x: float) -> float:
-        """Ground polyline height at ``x`` (ignores obstacle boxes)."""
-        return float(np.interp(x, self.x, self.y))
-
 
 def generate_terrain(
     np_random: np.random.Generator, hardcore: bool = False, roughness: float = 1.0
@@ -133,11 +129,3 @@ def _draw_clouds(np_random: np.random.Generator) -> None:
         for _ in range(5):
             np_random.uniform(0, 5 * TERRAIN_STEP)
             np_random.uniform(0, 5 * TERRAIN_STEP)
-
-
-def max_obstacle_boxes() -> int:
-    """An upper bound on ``len(Terrain.boxes)`` in hardcore mode, to preallocate geoms."""
-    # The densest obstacle is a 4-step stair run: 4 boxes over >= 12 steps, then >= 5 grass
-    # steps. Stumps (1 box, >= 6 steps with grass) and pits (2 boxes, >= 10) are sparser.
-    steps_after_pad = TERRAIN_LENGTH - TERRAIN_STARTPAD
-    return 4 * (-(-steps_after_pad // (12 + TERRAIN_GRASS // 2)) + 1)
