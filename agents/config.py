@@ -83,6 +83,9 @@ class Config:
     target_kl: float | None = None
     """Stop an update's remaining epochs once an epoch's mean approx KL exceeds this
     (CleanRL's ``target_kl``); None = always run every epoch, as the study does."""
+    anneal_lr: bool = False
+    """Decay every learning rate (actor, critic, curiosity) linearly to 0 over the run, as
+    CleanRL's ``anneal_lr``: late updates take smaller steps (not in the study)."""
 
     # --- networks ----------------------------------------------------------------------------
     actor_hidden: tuple[int, ...] = (256, 128)

@@ -67,7 +67,9 @@ def ppo_update(
         logp_old = gaussian_log_prob(batch.actions, batch.mu_old, batch.log_std_old)
         # The forward model sees the action the env actually applied (clipped to the box).
         env_actions = batch.actions.clamp(-1.0, 1.0)
-    sums: dict[str, float] = {}
+    # Statistics stay tensors until the end: a float() per minibatch and name costs more
+    # than the small networks' matmuls.
+    sums: dict[str, torch.Tensor] = {}
     count = 0
     opts: list[torch.optim.Optimizer] = [actor_opt, critic_opt]
     modules: list[nn.Module] = [actor, critic]
@@ -78,7 +80,7 @@ def ppo_update(
         icm = None
 
     def add(name: str, value: torch.Tensor) -> None:
-        sums[name] = sums.get(name, 0.0) + float(value)
+        sums[name] = sums[name] + value if name in sums else value.detach().clone()
 
     for _epoch in range(cfg.update_epochs):
         epoch_kl, epoch_minibatches = 0.0, 0
@@ -117,7 +119,7 @@ def ppo_update(
                 add("entropy", entropy)
                 kl = gaussian_kl(batch.mu_old[idx], batch.log_std_old[idx], mu, actor.log_std)
                 add("approx_kl", kl.mean())
-                epoch_kl += float(kl.mean())
+                epoch_kl = epoch_kl + kl.mean()
                 epoch_minibatches += 1
                 add("clip_fraction", ((ratio - 1.0).abs() > cfg.clip_eps).float().mean())
                 if icm is not None:
@@ -125,6 +127,6 @@ def ppo_update(
                         add(name, value)
             count += 1
         # CleanRL's target_kl: a policy that has moved this far stops this update's epochs.
-        if cfg.target_kl is not None and epoch_kl / epoch_minibatches > cfg.target_kl:
+        if cfg.target_kl is not None and float(epoch_kl) / epoch_minibatches > cfg.target_kl:
             break
-    return {name: total / count for name, total in sums.items()}
+    return {name: float(total) / count for name, total in sums.items()}

@@ -90,13 +90,31 @@ def test_cli_training_smoke_run(tmp_path, algo, capsys):
     assert "steps/s" in capsys.readouterr().out
 
 
+class _Killed(Exception):
+    pass
+
+
+def _kill_after(updates: int):
+    def hook(row: dict) -> None:
+        if row["update"] == updates:
+            raise _Killed
+
+    return hook
+
+
 @pytest.mark.parametrize("algo", ["ppo", "ppo-icm"])
 def test_resume_equals_uninterrupted(tmp_path, algo):
+    icm = algo == "ppo-icm"  # the curiosity run also anneals its learning rates
     cfg = _cfg(
-        algo=algo, icm_variant="pathak" if algo == "ppo-icm" else "forward", total_steps=4096
+        algo=algo,
+        icm_variant="pathak" if icm else "forward",
+        total_steps=4096,
+        anneal_lr=icm,
+        checkpoint_every=0.0,
     )
     train(cfg, tmp_path / "straight", progress=False)
-    train(cfg.replace(total_steps=2048), tmp_path / "split", progress=False)
+    with pytest.raises(_Killed):  # killed after 2 of 4 updates, each one checkpointed
+        train(cfg, tmp_path / "split", progress=False, on_update=_kill_after(2))
     mid = _params(tmp_path / "split")
     train(cfg, tmp_path / "split", resume=True, progress=False)
     a, b = _params(tmp_path / "straight"), _params(tmp_path / "split")
@@ -105,6 +123,28 @@ def test_resume_equals_uninterrupted(tmp_path, algo):
         assert torch.equal(a[k], b[k]), k
     assert any(not torch.equal(a[k], mid[k]) for k in a)  # the resumed half did train
     assert _episodes(tmp_path / "straight") == _episodes(tmp_path / "split")
+
+
+def test_resume_can_extend_a_finished_run(tmp_path):
+    cfg = _cfg(total_steps=4096)
+    train(cfg, tmp_path / "straight", progress=False)
+    train(cfg.replace(total_steps=2048), tmp_path / "split", progress=False)
+    train(cfg, tmp_path / "split", resume=True, progress=False)
+    a, b = _params(tmp_path / "straight"), _params(tmp_path / "split")
+    assert all(torch.equal(a[k], b[k]) for k in a)
+
+
+def test_anneal_lr_decays_every_learning_rate_linearly(tmp_path):
+    cfg = _cfg(algo="ppo-icm", total_steps=4096, anneal_lr=True)  # 4 updates of 1024
+    train(cfg, tmp_path / "run", progress=False)
+    payload = load_checkpoint(tmp_path / "run")
+    # The last update ran at 1 - 3/4 of each configured rate.
+    for opt, lr in (
+        ("actor_opt", cfg.actor_lr),
+        ("critic_opt", cfg.critic_lr),
+        ("icm_opt", cfg.icm_lr),
+    ):
+        assert payload[opt]["param_groups"][0]["lr"] == pytest.approx(lr / 4), opt
 
 
 def test_same_seed_same_result_other_seed_differs(tmp_path):
