@@ -1,7 +1,10 @@
-"""Training throughput: our PPO (seed preset) vs Stable-Baselines3 PPO (RL Zoo settings).
+"""Training throughput: our PPO vs Stable-Baselines3 PPO (RL Zoo settings), in one run.
 
 Both train on the same env for about ``--steps`` env steps, rollout and update included
-(model construction excluded), in one process one after the other.  SB3 uses RL Zoo's
+(model construction excluded), in one process one after the other. Ours runs each preset of
+``--presets``: ``solve`` (the shipped walker's: 32 envs, batch 4096, 8 minibatches x 10 epochs)
+and ``seed`` (the study's table: 16 envs, batch 1024, 4 minibatches x 10 epochs, twice the
+gradient steps per env step).  SB3 uses RL Zoo's
 BipedalWalker-v3 hyperparameters: 32 envs (DummyVecEnv), n_steps 2048, batch 64, 10 epochs,
 gamma 0.999, GAE lambda 0.95, ent_coef 0.001, lr 2.5e-4, clip 0.18, VecNormalize obs+reward.
 Its update size is 32 * 2048 = 65536 steps, so ``--steps`` is rounded up to a multiple of
@@ -9,7 +12,7 @@ that for SB3 (one full rollout + update at least).  SB3 keeps torch's default th
 ours uses its config's ``torch_threads`` (1) and steps a native vector env (PlanarBiped-v0's)
 on ``--env-threads`` (2) threads.
 
-    python benchmarks/train_speed.py [--env PlanarBiped-v0] [--steps 65536]
+    python benchmarks/train_speed.py [--env PlanarBiped-v0] [--steps 65536] [--presets solve seed]
 """
 
 from __future__ import annotations
@@ -30,10 +33,10 @@ from benchmarks.sb3_zoo import N_STEPS as SB3_N_STEPS  # noqa: E402
 from benchmarks.sb3_zoo import zoo_ppo  # noqa: E402
 
 
-def ours(env_id: str, steps: int, env_threads: int) -> float:
+def ours(preset: str, env_id: str, steps: int, env_threads: int) -> float:
     from agents.train import train
 
-    cfg = get_preset("seed").replace(
+    cfg = get_preset(preset).replace(
         env_id=env_id, total_steps=steps, checkpoint_every=1e9, env_threads=env_threads
     )
     with tempfile.TemporaryDirectory() as tmp:
@@ -59,6 +62,7 @@ def main() -> None:
     p.add_argument(
         "--env-threads", type=int, default=2, help="threads stepping our native vector env"
     )
+    p.add_argument("--presets", nargs="+", default=["solve", "seed"], help="our presets to run")
     args = p.parse_args()
     if args.steps <= 0:
         p.error("--steps must be positive")
@@ -66,11 +70,22 @@ def main() -> None:
         check_env_id(args.env)
     except Exception as exc:  # clear message instead of a traceback
         p.error(str(exc))
-    ours_sps = ours(args.env, args.steps, args.env_threads)
-    print(f"ours (PPO, seed preset, 16 envs, batch 1024): {ours_sps:8.0f} env steps/s", flush=True)
+    try:
+        presets = {name: get_preset(name) for name in args.presets}
+    except Exception as exc:
+        p.error(str(exc))
+    rates = {}
+    for name, cfg in presets.items():
+        rates[name] = ours(name, args.env, args.steps, args.env_threads)
+        print(
+            f"ours (PPO, {name} preset, {cfg.num_envs} envs, batch {cfg.batch_size}): "
+            f"{rates[name]:8.0f} env steps/s",
+            flush=True,
+        )
     sb3_sps = sb3(args.env, args.steps)
-    print(f"SB3 PPO (RL Zoo BipedalWalker-v3 settings):  {sb3_sps:8.0f} env steps/s")
-    print(f"ratio ours / SB3 on {args.env}: {ours_sps / sb3_sps:.2f}x")
+    print(f"SB3 PPO (RL Zoo BipedalWalker-v3 settings): {sb3_sps:8.0f} env steps/s")
+    for name, rate in rates.items():
+        print(f"ratio ours ({name} preset) / SB3 on {args.env}: {rate / sb3_sps:.2f}x")
 
 
 if __name__ == "__main__":

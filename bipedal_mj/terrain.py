@@ -61,13 +61,20 @@ def generate_terrain(
     boxes: list[tuple[float, float, float, float]] = []
     stair_steps, stair_width, stair_height = 0, 0, 0
     original_y = 0.0
+    # Box2D draws one uniform per grass step. Drawn here in one call per grass stretch, up to
+    # the stretch's next integers() draw, they are the same numbers (one double each, in
+    # order) at a fraction of the cost of a call each.
+    slopes: list[float] = []
     for i in range(TERRAIN_LENGTH):
         x = i * TERRAIN_STEP
         xs.append(x)
         if state == GRASS and not oneshot:
-            velocity = 0.8 * velocity + 0.01 * np.sign(TERRAIN_HEIGHT - y)
+            toward_height = 0.01 if y < TERRAIN_HEIGHT else -0.01 if y > TERRAIN_HEIGHT else 0.0
+            velocity = 0.8 * velocity + toward_height  # Box2D: 0.01 * sign(TERRAIN_HEIGHT - y)
             if i > TERRAIN_STARTPAD:
-                velocity += roughness * np_random.uniform(-1, 1) / SCALE
+                if not slopes:
+                    slopes = np_random.uniform(-1, 1, min(counter, TERRAIN_LENGTH - i)).tolist()
+                velocity += roughness * slopes.pop(0) / SCALE
             y += velocity
         elif state == PIT and oneshot:
             counter = np_random.integers(3, 5)
@@ -124,8 +131,6 @@ def generate_terrain(
 
 def _draw_clouds(np_random: np.random.Generator) -> None:
     """Consume the draws of Box2D's ``_generate_clouds`` so the initial push matches Box2D's."""
-    for _ in range(TERRAIN_LENGTH // 20):
-        np_random.uniform(0, TERRAIN_LENGTH)
-        for _ in range(5):
-            np_random.uniform(0, 5 * TERRAIN_STEP)
-            np_random.uniform(0, 5 * TERRAIN_STEP)
+    # Box2D: per cloud, uniform(0, TERRAIN_LENGTH) then 5 x 2 uniform(0, 5 * TERRAIN_STEP);
+    # each uniform takes one double from the stream, as random() does.
+    np_random.random(TERRAIN_LENGTH // 20 * (1 + 5 * 2))

@@ -25,6 +25,7 @@ class Pieces:
     pos: np.ndarray  # (n, 3)
     quat: np.ndarray  # (n, 4)
     size: np.ndarray  # (n, 3) half-sizes
+    rbound: np.ndarray  # (n,) bounding-sphere radii, as MuJoCo computes them from the size
     x_min: np.ndarray  # (n,) x extent, for the window
     x_max: np.ndarray
 
@@ -43,7 +44,7 @@ def ground_pieces(terrain: Terrain) -> Pieces:
     # A counter-clockwise turn in the x-z plane is a turn about -y.
     quat = np.stack([np.cos(theta / 2), np.zeros(n), -np.sin(theta / 2), np.zeros(n)], axis=1)
     size = np.stack([length / 2, np.full(n, TILE_HALF_DEPTH), np.full(n, TILE_HALF_THICKNESS)], 1)
-    return Pieces(pos, quat, size, np.minimum(x0, x1), np.maximum(x0, x1))
+    return Pieces(pos, quat, size, _rbound(size), np.minimum(x0, x1), np.maximum(x0, x1))
 
 
 def obstacle_pieces(terrain: Terrain) -> Pieces:
@@ -54,7 +55,13 @@ def obstacle_pieces(terrain: Terrain) -> Pieces:
     quat = np.tile([1.0, 0.0, 0.0, 0.0], (n, 1))
     size = np.stack([(b[:, 2] - b[:, 0]) / 2, np.full(n, TILE_HALF_DEPTH), (b[:, 3] - b[:, 1]) / 2])
     order = np.argsort(b[:, 0], kind="stable")
-    return Pieces(pos[order], quat[order], size.T[order], b[order, 0], b[order, 2])
+    size = size.T[order]
+    return Pieces(pos[order], quat[order], size, _rbound(size), b[order, 0], b[order, 2])
+
+
+def _rbound(size: np.ndarray) -> np.ndarray:
+    """A box's bounding-sphere radius: the norm of its half-sizes."""
+    return np.linalg.norm(size, axis=1)
 
 
 class TileWindow:
@@ -126,5 +133,5 @@ class TileWindow:
         self._size[tiles] = p.size[pieces]
         # MuJoCo's broadphase reads these bounds, computed from the size at compile time.
         self._aabb[tiles, 3:] = p.size[pieces]
-        self._rbound[tiles] = np.linalg.norm(p.size[pieces], axis=1)
+        self._rbound[tiles] = p.rbound[pieces]
         self.placed = target
