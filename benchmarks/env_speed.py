@@ -6,7 +6,8 @@ resets are part of the cost:
 - BipedalWalker-v3: single env, Gymnasium's sync and async vector envs;
 - PlanarBiped-v0: single env, Gymnasium's sync vector env, the native vector env
   (``gymnasium.make_vec``'s default for it; one and two stepping threads);
-- the floor: the native vector env's MuJoCo substeps alone, in C, on the same walkers.
+- the floor: the native vector env's MuJoCo substeps alone, in C: the time its own calls into
+  ``mujoco.batch`` took during the same run, so the same steps of the same walkers.
 
     python benchmarks/env_speed.py [--sizes 1 8 32 128] [--steps 4000] [--no-async]
 
@@ -44,10 +45,23 @@ def single_env(env_id: str, steps: int) -> float:
     return steps / elapsed
 
 
-def vector_env(env_id: str, n: int, mode: str, kwargs: dict, steps: int) -> float:
+def vector_env(env_id: str, n: int, mode: str, kwargs: dict, steps: int) -> tuple[float, float]:
+    """Env steps per second, and for the native env also the rate of its C calls alone."""
     envs = gym.make_vec(env_id, num_envs=n, vectorization_mode=mode, **kwargs)
     envs.reset(seed=0)
     n = envs.num_envs
+    in_c = [0.0]
+    if mode == NATIVE:
+        batch = envs.unwrapped.physics.batch
+        rollout = batch.rollout
+
+        def timed_rollout(*args, **kw):
+            start = time.perf_counter()
+            out = rollout(*args, **kw)
+            in_c[0] += time.perf_counter() - start
+            return out
+
+        batch.rollout = timed_rollout
     actions = np.random.default_rng(0).uniform(-1, 1, (max(steps // n, 5), n, 4))
     actions = actions.astype(np.float32)
     start = time.perf_counter()
@@ -55,22 +69,8 @@ def vector_env(env_id: str, n: int, mode: str, kwargs: dict, steps: int) -> floa
         envs.step(action)  # SAME_STEP autoreset: finished envs reset inside the step
     elapsed = time.perf_counter() - start
     envs.close()
-    return actions.shape[0] * n / elapsed
-
-
-def mujoco_floor(n: int, nthread: int, steps: int) -> float:
-    """Env steps per second of the native env's substeps alone: one C call per control step."""
-    envs = gym.make_vec("PlanarBiped-v0", num_envs=n, nthread=nthread)
-    envs.reset(seed=0)
-    physics = envs.unwrapped.physics
-    rng = np.random.default_rng(0)
-    for _ in range(20):  # off the start pad, into typical contact states
-        envs.step(rng.uniform(-1, 1, (n, 4)))
-    calls = max(steps // n, 5)
-    start = time.perf_counter()
-    for _ in range(calls):
-        physics.batch.rollout(physics.frame_skip, record=("sensordata",))
-    return calls * n / (time.perf_counter() - start)
+    total = actions.shape[0] * n
+    return total / elapsed, (total / in_c[0] if in_c[0] else float("nan"))
 
 
 def main() -> None:
@@ -98,11 +98,11 @@ def main() -> None:
         for label, env_id, mode, kwargs in configs:
             if mode == "async" and (args.no_async or n > 32):
                 continue  # one process per env: 128 of them on 2 cores measure the OS
-            rate = vector_env(env_id, n, mode, kwargs, args.steps)
+            rate, floor = vector_env(env_id, n, mode, kwargs, args.steps)
             print(row.format(f"{label} N={n}", rate))
             if mode == NATIVE:
                 threads = kwargs["nthread"]
-                floor = floors[(n, threads)] = mujoco_floor(n, threads, args.steps)
+                floors[(n, threads)] = floor
                 print(row.format(f"  MuJoCo floor N={n}, {threads} thread(s)", floor))
                 best_native[(n, threads)] = rate
     (n, threads), rate = max(best_native.items(), key=lambda item: item[1])

@@ -21,17 +21,19 @@ START_STATE_FILE = model_path().parent / "box2d_start_state.json"
 class StartState:
     """Box2D's settled state at each of many pushes, sorted by push."""
 
-    push: list[float]
-    qpos: list[list[float]]
-    qvel: list[list[float]]
+    push: np.ndarray  # (k,)
+    qpos: np.ndarray  # (k, 7)
+    qvel: np.ndarray  # (k, 7)
 
     def at(self, push: float) -> tuple[np.ndarray, np.ndarray]:
         """(qpos, qvel) Box2D's walker has one step after a reset with horizontal push ``push``."""
-        pushes = np.asarray(self.push)
-        qpos = np.array([np.interp(push, pushes, col) for col in np.asarray(self.qpos).T])
-        qvel = np.array([np.interp(push, pushes, col) for col in np.asarray(self.qvel).T])
+        qpos = np.array([np.interp(push, self.push, col) for col in self.qpos.T])
+        qvel = np.array([np.interp(push, self.push, col) for col in self.qvel.T])
         return qpos, qvel
 
 
 def load_start_state() -> StartState:
-    return StartState(**json.loads(START_STATE_FILE.read_text()))
+    table = json.loads(START_STATE_FILE.read_text())
+    return StartState(
+        *(np.asarray(table[key], dtype=np.float64) for key in ("push", "qpos", "qvel"))
+    )

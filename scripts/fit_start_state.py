@@ -20,7 +20,7 @@ import numpy as np
 from gymnasium.utils import seeding
 
 from bipedal_mj.constants import INIT_X, INIT_Y, INITIAL_RANDOM
-from bipedal_mj.start_state import START_STATE_FILE, StartState
+from bipedal_mj.start_state import START_STATE_FILE
 from bipedal_mj.terrain import generate_terrain
 
 HULL_COM = np.array([-0.020036, -0.005647])  # polygon centroid in the hull frame
@@ -58,8 +58,8 @@ def main() -> None:
     order = np.argsort(pushes)
     push, state = np.array(pushes)[order], np.array(states)[order]
     nq = len(qpos)
-    table = StartState(push=push.tolist(), qpos=state[:, :nq].tolist(), qvel=state[:, nq:].tolist())
-    START_STATE_FILE.write_text(json.dumps(table.__dict__) + "\n")
+    table = {"push": push.tolist(), "qpos": state[:, :nq].tolist(), "qvel": state[:, nq:].tolist()}
+    START_STATE_FILE.write_text(json.dumps(table) + "\n")
     print(f"wrote {START_STATE_FILE}: {len(push)} pushes in [{push[0]:.3f}, {push[-1]:.3f}]")
 
 
