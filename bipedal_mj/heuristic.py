@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
+_PHASES = {1: "stay_on_one_leg", 2: "put_other_down", 3: "push_off"}  # Box2D's state numbers
+
 
 class HeuristicWalker:
     """Box2D's state-machine walker; call ``reset()`` at each episode start."""
@@ -25,6 +27,11 @@ class HeuristicWalker:
         self._h.supporting_leg = 1
         self._h.supporting_knee_angle = BipedalWalkerHeuristics.SUPPORT_KNEE_ANGLE
         self._h.a = np.zeros(4)
+
+    @property
+    def phase(self) -> str:
+        """The gait phase the walker is in: stay_on_one_leg, put_other_down or push_off."""
+        return _PHASES[self._h.state]
 
     def __call__(self, obs: np.ndarray) -> np.ndarray:
         return np.asarray(self._h.step_heuristic(obs), dtype=np.float32)

@@ -25,7 +25,17 @@ def test_heuristic_walks_forward_without_falling_on_a_fixed_seed():
     env = gym.make("PlanarBiped-v0")
     episode = run_episode(env, "heuristic", seed=HEURISTIC_SEED, max_steps=500)
     assert not episode.fallen
-    assert episode.distance > 10.0  # about 1 m/s... of the 0.3-0.5 m/s it walks at on Box2D
+    assert episode.distance > 10.0  # over 1 m/s (Box2D's walker averages about 2.6 m/s)
+
+
+def test_phase_lengths_count_whole_phases_after_the_start():
+    from bipedal_mj.compare.controllers import Episode, phase_lengths
+
+    stay, put, push = "stay_on_one_leg", "put_other_down", "push_off"
+    phases = (stay,) * 12 + (put,) * 3 + (push,) * 2 + (stay,) * 5 + (put,) * 4
+    ep = Episode(0.0, len(phases), False, 0.0, np.zeros((1, 24)), phases)
+    # After step 10: the stay phase running at step 10 and the last put phase are partial.
+    assert phase_lengths([ep], skip=10) == {put: 3.0, push: 2.0, stay: 5.0}
 
 
 def test_observation_index_ranges_agree(results):

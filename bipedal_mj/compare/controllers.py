@@ -44,6 +44,7 @@ class Episode:
     fallen: bool
     distance: float  # hull x at the end minus at the start
     observations: np.ndarray = field(repr=False)  # (length, 24), every observation seen
+    phases: tuple[str, ...] = field(default=(), repr=False)  # the heuristic's, per action
 
     @property
     def speed(self) -> float:
@@ -69,6 +70,7 @@ def run_episode(env: gym.Env, controller: str, seed: int, max_steps: int | None 
     action = np.zeros(4, dtype=np.float32)  # Gymnasium's protocol: the first action is zeros
     total, steps, fallen, x = 0.0, 0, False, x0
     seen = [obs]
+    phases: list[str] = []
     while True:
         obs, reward, terminated, truncated, info = env.step(action)
         total += float(reward)
@@ -78,7 +80,24 @@ def run_episode(env: gym.Env, controller: str, seed: int, max_steps: int | None 
         if terminated or truncated or (max_steps is not None and steps >= max_steps):
             break
         action = policy(obs)
-    return Episode(total, steps, fallen, x - x0, np.asarray(seen, dtype=np.float32))
+        if isinstance(policy, HeuristicWalker):
+            phases.append(policy.phase)
+    seen_obs = np.asarray(seen, dtype=np.float32)
+    return Episode(total, steps, fallen, x - x0, seen_obs, tuple(phases))
+
+
+def phase_lengths(episodes: list[Episode], skip: int = 100) -> dict[str, float]:
+    """Mean length in steps of each heuristic gait phase, after each episode's first ``skip``
+    steps (the start-up from standing) and without the phase an episode ended in."""
+    runs: dict[str, list[int]] = {}
+    for ep in episodes:
+        start = skip
+        for t in range(skip + 1, len(ep.phases)):
+            if ep.phases[t] != ep.phases[t - 1]:
+                if start > skip:  # a whole phase, not the one running at step `skip`
+                    runs.setdefault(ep.phases[t - 1], []).append(t - start)
+                start = t
+    return {name: float(np.mean(v)) for name, v in sorted(runs.items())}
 
 
 @dataclass
@@ -229,5 +248,19 @@ def section(results: ControllerResults) -> tuple[str, list[Check]]:
             )
             + ". The walk is chaotic: the same seed gives unrelated outcomes on the two envs "
             "(and on Box2D under tiny perturbations), so only the distributions compare.",
+        ]
+        phases = {e: phase_lengths(results.get("heuristic", e)) for e in ENV_IDS}
+        names = sorted(set(phases[ENV_IDS[0]]) | set(phases[ENV_IDS[1]]))
+        text += [
+            "",
+            "The heuristic's gait phases (Box2D's state machine), mean length in steps once "
+            "under way (after step 100): the walker stays on one leg until the supporting "
+            "leg is behind it, so a longer phase means it tips forward over its stance foot "
+            "more slowly.",
+            "",
+            md_table(
+                ["phase", *(SHORT[e] for e in ENV_IDS)],
+                [[n, *(fmt(phases[e].get(n, float("nan")), 1) for e in ENV_IDS)] for n in names],
+            ),
         ]
     return "\n".join(text), checks

@@ -80,6 +80,18 @@ def section(spaces: dict, checks: list[Check], dynamics: dict, speed: dict) -> s
             "'at the parting' column.",
         ]
     )
+    chaos = (
+        "The heuristic has no notion of balance (Gymnasium's own comment); it walks on a knife "
+        "edge, so the small differences above decide many of its episodes."
+    )
+    slower = (
+        "Not chaos alone: on MuJoCo the heuristic walks slower (section 2's speed column) and "
+        "some episodes stall, the walker kneeling on its swing leg until the time limit. "
+        "Varying friction (noslip, elliptic cones), contact and joint-limit stiffness, servo "
+        "gain, substeps and the sysid fit did not bring its speed near Box2D's "
+        "(`scripts/heuristic_variants.py`, `docs/comparison/heuristic_variants.txt`); the "
+        "cause is not found yet."
+    )
     for ch in checks:
         rows.append(
             [
@@ -87,8 +99,7 @@ def section(spaces: dict, checks: list[Check], dynamics: dict, speed: dict) -> s
                 f"Box2D {ch.box2d.mean:.2f}, MuJoCo {ch.mujoco.mean:.2f} (difference "
                 f"{ch.mujoco.mean - ch.box2d.mean:+.2f}; Box2D's spread "
                 f"[{ch.low:.2f}, {ch.high:.2f}])",
-                "The heuristic has no notion of balance (Gymnasium's own comment); it walks on "
-                "a knife edge, so the small differences above decide many of its episodes.",
+                slower if ch.what == "distance" else chaos,
             ]
         )
     if speed:

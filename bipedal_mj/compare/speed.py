@@ -34,7 +34,7 @@ def section(steps: int = 3000, num_envs: int = 8) -> tuple[str, dict]:
     for env_id in ENV_IDS:
         single = bench.single_env(env_id, steps)
         mode, kwargs = modes[env_id]
-        vec = bench.vector_env(env_id, num_envs, mode, kwargs, steps)
+        vec, _ = bench.vector_env(env_id, num_envs, mode, kwargs, steps)  # (rate, C-only rate)
         numbers[env_id] = {"single": single, "vector": vec}
         rows.append([SHORT[env_id], f"{single:.0f}", f"{vec:.0f}", f"`{mode}` {kwargs or ''}"])
     b, m = (numbers[e] for e in ENV_IDS)
