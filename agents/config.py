@@ -206,6 +206,13 @@ PRESETS: dict[str, Config] = {
         total_steps=3_000_000,
     ),
 }
+# The shipped ``ppo-icm`` walker's settings: the solve preset with the study's forward-model
+# curiosity at eta 0.001 and learning rates annealed to 0 (sweeps/icm_eta.yaml: at the study's
+# eta 0.1 the bonus on standardized observations is 30-60 % of the env reward per step, and the
+# walker scores 273 against 294 at 0.001). It was trained 3M steps, then resumed to 4M.
+PRESETS["solve-icm"] = dataclasses.replace(
+    PRESETS["solve"], algo="ppo-icm", icm_eta=0.001, anneal_lr=True
+)
 
 
 def get_preset(name: str) -> Config:
