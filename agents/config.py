@@ -192,9 +192,9 @@ PRESETS: dict[str, Config] = {
     "fast": Config(num_envs=32, batch_size=4096, minibatch_size=1024),
     # The shipped ``ppo`` walker's settings: the fast preset's batches with the usual
     # long-horizon PPO settings instead of the study's (gamma 0.99, lambda 0.95, larger
-    # learning rates, 8 minibatches). Measured per seed (README): seed 0 solved PlanarBiped-v0
-    # in 3M steps / 11.4 min; another run collapsed at 2.98M after a KL spike. Adding
-    # max_grad_norm=0.5 and target_kl=0.05 kept two runs stable but at 269-280.
+    # learning rates, 8 minibatches), annealed to 0 over 4M steps. Measured (README): seeds
+    # 0, 1, 2 -> 292, 285, 318 over 100 test episodes; without annealing one run in two
+    # collapsed late (a KL spike), and gradient clipping with a KL stop held runs at 269-280.
     "solve": Config(
         num_envs=32,
         batch_size=4096,
@@ -203,16 +203,15 @@ PRESETS: dict[str, Config] = {
         gae_lambda=0.95,
         actor_lr=3e-4,
         critic_lr=1e-3,
-        total_steps=3_000_000,
+        anneal_lr=True,
+        total_steps=4_000_000,
     ),
 }
 # The shipped ``ppo-icm`` walker's settings: the solve preset with the study's forward-model
-# curiosity at eta 0.001 and learning rates annealed to 0 (sweeps/icm_eta.yaml: at the study's
-# eta 0.1 the bonus on standardized observations is 30-60 % of the env reward per step, and the
-# walker scores 273 against 294 at 0.001). It was trained 3M steps, then resumed to 4M.
-PRESETS["solve-icm"] = dataclasses.replace(
-    PRESETS["solve"], algo="ppo-icm", icm_eta=0.001, anneal_lr=True
-)
+# curiosity at eta 0.001 (sweeps/icm_eta.yaml: at the study's eta 0.1 the bonus on
+# standardized observations is 30-60 % of the env reward per step, and the walker scores 273
+# against 294 at 0.001). The shipped walker trained 3M steps, then resumed to 4M.
+PRESETS["solve-icm"] = dataclasses.replace(PRESETS["solve"], algo="ppo-icm", icm_eta=0.001)
 
 
 def get_preset(name: str) -> Config:

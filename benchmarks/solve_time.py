@@ -37,7 +37,8 @@ def ours(env_id: str, preset: str, max_minutes: float, seed: int) -> tuple[float
     """(seconds, env steps) until the last 100 episodes average TARGET; inf if not reached."""
     from agents.train import train
 
-    cfg = get_preset(preset).replace(env_id=env_id, seed=seed, total_steps=10**9)
+    # The preset's own length (its learning rates may anneal over it); stop early at 300.
+    cfg = get_preset(preset).replace(env_id=env_id, seed=seed)
     start, reached = time.perf_counter(), {}
 
     def on_update(row: dict) -> None:

@@ -10,6 +10,7 @@ base:
   algo: ppo-icm
   icm_variant: forward
   anneal_lr: true
+  total_steps: 3000000
 search:
   icm_eta: {grid: [0.01, 0.001]}
   seed: {grid: [0]}
