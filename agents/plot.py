@@ -8,6 +8,7 @@ update), so it needs no TensorBoard parsing.
 from __future__ import annotations
 
 import csv
+import math
 from pathlib import Path
 
 import numpy as np
@@ -57,9 +58,11 @@ def plot_runs(runs: list[str | Path], out: str | Path, smooth_window: int = 100)
         ("value target", "value_target"),
         ("advantage", "advantage"),
     ]
-    for color, (name, eps, ups) in zip(
-        plt.rcParams["axes.prop_cycle"].by_key()["color"] * 10, data, strict=False
-    ):
+    # Up to 10 runs in the default colours, up to 20 in tab20's, then they repeat.
+    palette = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    if len(data) > len(palette):
+        palette = list(plt.get_cmap("tab20").colors)
+    for color, (name, eps, ups) in zip(palette * 10, data, strict=False):
         if eps:
             x = eps["episode"]
             axes[0, 0].plot(x, eps["return"], color=color, alpha=0.25, lw=0.6)
@@ -73,9 +76,15 @@ def plot_runs(runs: list[str | Path], out: str | Path, smooth_window: int = 100)
         ax.grid(alpha=0.3)
     for ax in axes[-1]:
         ax.set_xlabel("training episode")
-    axes[0, 0].legend(fontsize="small")
     fig.suptitle(f"training curves (smoothing window {smooth_window} episodes)")
-    fig.tight_layout()
+    if len(data) <= 6:
+        axes[0, 0].legend(fontsize="small")
+        fig.tight_layout()
+    else:  # many runs: one legend under the panels rather than over the scores
+        handles, labels = axes[0, 0].get_legend_handles_labels()
+        rows = math.ceil(len(labels) / 3)
+        fig.legend(handles, labels, loc="lower center", ncol=3, fontsize="small")
+        fig.tight_layout(rect=(0, min(0.4, 0.025 * rows + 0.01), 1, 1))
     out = Path(out)
     fig.savefig(out, dpi=100)
     plt.close(fig)
