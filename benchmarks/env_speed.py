@@ -9,7 +9,7 @@ resets are part of the cost:
 - the floor: the native vector env's MuJoCo substeps alone, in C: the time its own calls into
   ``mujoco.batch`` took during the same run, so the same steps of the same walkers.
 
-    python benchmarks/env_speed.py [--sizes 1 8 32 128] [--steps 4000] [--no-async]
+    python benchmarks/env_speed.py [--sizes 1 8 32 128] [--steps 4000] [--no-async] [--chart PNG]
 
 The last lines are the ratios: single env against Box2D's (target >= 2), the native vector
 env against Box2D's single env (target >= 5) and against the floor (target <= 1.5).
@@ -73,11 +73,37 @@ def vector_env(env_id: str, n: int, mode: str, kwargs: dict, steps: int) -> tupl
     return total / elapsed, (total / in_c[0] if in_c[0] else float("nan"))
 
 
+def draw_chart(path: str, curves: dict[str, dict[int, float]], singles: dict[str, float]) -> None:
+    """Steps per second against the number of envs, one line per configuration."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(8, 5))
+    for label, rates in curves.items():
+        sizes = sorted(rates)
+        style = ":" if label.startswith("MuJoCo floor") else "-"
+        ax.plot(sizes, [rates[n] for n in sizes], style, marker="o", label=label)
+    for (label, rate), color in zip(singles.items(), ("black", "gray"), strict=True):
+        ax.axhline(rate, color=color, ls="--", lw=1, label=label)
+    ax.set_xscale("log", base=2)
+    ax.set_xlabel("number of envs N")
+    ax.set_ylabel("env steps per second")
+    ax.set_title("random actions, resets included, 2 cores")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize="small")
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sizes", type=int, nargs="+", default=[1, 8, 32, 128])
     parser.add_argument("--steps", type=int, default=4000, help="env steps per measurement")
     parser.add_argument("--no-async", action="store_true", help="skip Box2D's async vector env")
+    parser.add_argument("--chart", default=None, metavar="PNG", help="also draw the rates here")
     args = parser.parse_args()
     print(f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, ", end="")
     print(f"{args.steps} random-action env steps per measurement; env steps per second:")
@@ -94,17 +120,25 @@ def main() -> None:
         ("PlanarBiped-v0 native, 2 threads", "PlanarBiped-v0", NATIVE, {"nthread": 2}),
     ]  # fmt: skip
     best_native, floors = {}, {}
+    curves: dict[str, dict[int, float]] = {}  # label -> N -> steps per second, for the chart
     for n in args.sizes:
         for label, env_id, mode, kwargs in configs:
             if mode == "async" and (args.no_async or n > 32):
                 continue  # one process per env: 128 of them on 2 cores measure the OS
             rate, floor = vector_env(env_id, n, mode, kwargs, args.steps)
             print(row.format(f"{label} N={n}", rate))
+            curves.setdefault(label, {})[n] = rate
             if mode == NATIVE:
                 threads = kwargs["nthread"]
                 floors[(n, threads)] = floor
                 print(row.format(f"  MuJoCo floor N={n}, {threads} thread(s)", floor))
+                curves.setdefault(f"MuJoCo floor, {threads} thread(s)", {})[n] = floor
                 best_native[(n, threads)] = rate
+    if args.chart:
+        draw_chart(
+            args.chart, curves, {"BipedalWalker-v3 single": box2d, "PlanarBiped-v0 single": ours}
+        )
+        print(f"chart: {args.chart}")
     (n, threads), rate = max(best_native.items(), key=lambda item: item[1])
     print(f"single env / Box2D single: {ours / box2d:.2f}x (target >= 2)")
     print(f"native vector env (N={n}, {threads} threads) / Box2D single: {rate / box2d:.2f}x "
