@@ -102,7 +102,7 @@ def build_parser() -> argparse.ArgumentParser:
         "demo", help="the shipped walker's table and video, then a short new training run's"
     )
     d.add_argument("--preset", default="solve", help="preset of the new run (default solve)")
-    d.add_argument("--algo", choices=ALGOS, default="ppo")
+    d.add_argument("--algo", choices=ALGOS, default=None, help="default: the preset's (ppo)")
     d.add_argument("--env", default="PlanarBiped-v0")
     d.add_argument("--steps", type=_positive_int, default=200_000)
     d.add_argument("--episodes", type=_positive_int, default=100)
@@ -240,13 +240,14 @@ def cmd_demo(args: argparse.Namespace) -> int:
     check_env_id(args.env)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    if args.algo in pretrained_names() and args.env == "PlanarBiped-v0":
-        print(format_table(evaluate(args.algo, args.episodes), f"shipped policy {args.algo}"))
-        video = out / f"{args.algo}_shipped.mp4"
-        print(f"wrote {record(args.algo, video, seed=args.seed)} frames to {video}\n")
-    cfg = get_preset(args.preset).replace(
-        algo=args.algo, env_id=args.env, total_steps=args.steps, seed=args.seed
+    cfg = get_preset(args.preset)
+    cfg = cfg.replace(
+        algo=args.algo or cfg.algo, env_id=args.env, total_steps=args.steps, seed=args.seed
     )
+    if cfg.algo in pretrained_names() and args.env == "PlanarBiped-v0":
+        print(format_table(evaluate(cfg.algo, args.episodes), f"shipped policy {cfg.algo}"))
+        video = out / f"{cfg.algo}_shipped.mp4"
+        print(f"wrote {record(cfg.algo, video, seed=args.seed)} frames to {video}\n")
     resume = (out / "checkpoint.pt").exists()
     train(cfg, out, resume=resume, progress=sys.stderr.isatty())
     print(format_table(evaluate(out, args.episodes), str(out)))

@@ -84,8 +84,10 @@ class Config:
     """Stop an update's remaining epochs once an epoch's mean approx KL exceeds this
     (CleanRL's ``target_kl``); None = always run every epoch, as the study does."""
     anneal_lr: bool = False
-    """Decay every learning rate (actor, critic, curiosity) linearly to 0 over the run, as
-    CleanRL's ``anneal_lr``: late updates take smaller steps (not in the study)."""
+    """Decay every learning rate (actor, critic, curiosity) linearly to 0 over
+    ``total_steps``, as CleanRL's ``anneal_lr``: late updates take smaller steps (not in the
+    study). The fraction is 1 - updates done / updates planned, so resuming with a larger
+    ``--steps`` raises the rates again and decays them over the new total."""
 
     # --- networks ----------------------------------------------------------------------------
     actor_hidden: tuple[int, ...] = (256, 128)
@@ -210,7 +212,9 @@ PRESETS: dict[str, Config] = {
 # The shipped ``ppo-icm`` walker's settings: the solve preset with the study's forward-model
 # curiosity at eta 0.001 (sweeps/icm_eta.yaml: at the study's eta 0.1 the bonus on
 # standardized observations is 30-60 % of the env reward per step, and the walker scores 273
-# against 294 at 0.001). The shipped walker trained 3M steps, then resumed to 4M.
+# against 294 at 0.001). The shipped walker trained with ``--steps 3000000`` and was then
+# resumed to 4M (``--resume RUN --steps 4000000``); the preset alone is one 4M decay, as the
+# seeds sweep ran it (sweeps/solve_seeds.yaml: 285.6, 186.2, 302.0).
 PRESETS["solve-icm"] = dataclasses.replace(PRESETS["solve"], algo="ppo-icm", icm_eta=0.001)
 
 

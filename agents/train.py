@@ -120,7 +120,9 @@ def _set_learning_rates(cfg: Config, agent: Agent, fraction: float) -> None:
 
 def _adam(module: torch.nn.Module, lr: float) -> torch.optim.Adam:
     # fused: one kernel per step for all parameters (measured 1.3-1.9x faster than foreach
-    # for these small networks on CPU).
+    # for these small networks on CPU; torch >= 2.4). A run resumed from a checkpoint saved
+    # with foreach keeps foreach (load_state_dict restores the group's settings), and so
+    # stays exact.
     return torch.optim.Adam(module.parameters(), lr, fused=True)
 
 

@@ -6,8 +6,9 @@ resets are part of the cost:
 - BipedalWalker-v3: single env, Gymnasium's sync and async vector envs;
 - PlanarBiped-v0: single env, Gymnasium's sync vector env, the native vector env
   (``gymnasium.make_vec``'s default for it; one and two stepping threads);
-- the floor: the native vector env's MuJoCo substeps alone, in C: the time its own calls into
-  ``mujoco.batch`` took during the same run, so the same steps of the same walkers.
+- the floor: the native vector env's MuJoCo substeps alone, in C: the time its own
+  ``mujoco.batch`` rollout calls took during the same run, so the same steps of the same
+  walkers (the resets' ``forward`` calls are not counted).
 
     python benchmarks/env_speed.py [--sizes 1 8 32 128] [--steps 4000] [--no-async] [--chart PNG]
 

@@ -3,7 +3,8 @@
 Ours trains with ``--preset`` (default ``solve``) on ``--env`` (default PlanarBiped-v0);
 Stable-Baselines3 trains with RL Zoo's BipedalWalker-v3 hyperparameters on ``--sb3-env``
 (default BipedalWalker-v3, what a Box2D user runs today). Each stops when the mean return of
-its last 100 training episodes first reaches 300, or at ``--max-minutes``.
+its last 100 training episodes first reaches 300, or at ``--max-minutes``; ours also stops at
+its preset's ``total_steps`` (its learning rates may anneal over them).
 
     python benchmarks/solve_time.py [--max-minutes 40] [--sb3-env BipedalWalker-v3]
 

@@ -8,8 +8,6 @@ from __future__ import annotations
 
 import numpy as np
 
-_PHASES = {1: "stay_on_one_leg", 2: "put_other_down", 3: "push_off"}  # Box2D's state numbers
-
 
 class HeuristicWalker:
     """Box2D's state-machine walker; call ``reset()`` at each episode start."""
@@ -31,7 +29,13 @@ class HeuristicWalker:
     @property
     def phase(self) -> str:
         """The gait phase the walker is in: stay_on_one_leg, put_other_down or push_off."""
-        return _PHASES[self._h.state]
+        h = self._h
+        names = {
+            h.STAY_ON_ONE_LEG: "stay_on_one_leg",
+            h.PUT_OTHER_DOWN: "put_other_down",
+            h.PUSH_OFF: "push_off",
+        }
+        return names[h.state]
 
     def __call__(self, obs: np.ndarray) -> np.ndarray:
         return np.asarray(self._h.step_heuristic(obs), dtype=np.float32)

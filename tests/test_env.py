@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 
-from bipedal_mj.constants import INIT_X, TERRAIN_END_X, TERRAIN_STEP
+from bipedal_mj.constants import INIT_X, INITIAL_RANDOM, TERRAIN_END_X, TERRAIN_STEP
 from bipedal_mj.observation import OBS_NAMES
 from bipedal_mj.terrain import Terrain, generate_terrain
 from tests.conftest import requires_box2d
@@ -269,8 +269,11 @@ def test_same_seed_same_course_as_box2d(hardcore):
         box2d.reset(seed=seed)
         rng, _ = gym.utils.seeding.np_random(seed)
         ours = generate_terrain(rng, hardcore)
-        assert np.allclose(ours.y, box2d.terrain_y)
+        assert np.array_equal(ours.y, box2d.terrain_y)
         assert len(ours.boxes) == len(box2d.terrain) - (len(ours.x) - 1)
+        # Every draw the same, to the last: the next one, Box2D's push, comes out equal.
+        rng.uniform(-INITIAL_RANDOM, INITIAL_RANDOM)
+        assert rng.bit_generator.state == box2d.np_random.bit_generator.state
 
 
 @requires_box2d

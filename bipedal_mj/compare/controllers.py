@@ -91,10 +91,10 @@ def phase_lengths(episodes: list[Episode], skip: int = 100) -> dict[str, float]:
     steps (the start-up from standing) and without the phase an episode ended in."""
     runs: dict[str, list[int]] = {}
     for ep in episodes:
-        start = skip
-        for t in range(skip + 1, len(ep.phases)):
+        start = None  # where the current phase began, once one began at or after `skip`
+        for t in range(max(skip, 1), len(ep.phases)):
             if ep.phases[t] != ep.phases[t - 1]:
-                if start > skip:  # a whole phase, not the one running at step `skip`
+                if start is not None:
                     runs.setdefault(ep.phases[t - 1], []).append(t - start)
                 start = t
     return {name: float(np.mean(v)) for name, v in sorted(runs.items())}
