@@ -26,17 +26,17 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from agents.config import get_preset  # noqa: E402
+from agents.config import Config, get_preset  # noqa: E402
 from agents.vecenv import check_env_id  # noqa: E402
 from benchmarks.sb3_zoo import N_ENVS as SB3_N_ENVS  # noqa: E402
 from benchmarks.sb3_zoo import N_STEPS as SB3_N_STEPS  # noqa: E402
 from benchmarks.sb3_zoo import zoo_ppo  # noqa: E402
 
 
-def ours(preset: str, env_id: str, steps: int, env_threads: int) -> float:
+def ours(preset: Config, env_id: str, steps: int, env_threads: int) -> float:
     from agents.train import train
 
-    cfg = get_preset(preset).replace(
+    cfg = preset.replace(
         env_id=env_id, total_steps=steps, checkpoint_every=1e9, env_threads=env_threads
     )
     with tempfile.TemporaryDirectory() as tmp:
@@ -76,7 +76,7 @@ def main() -> None:
         p.error(str(exc))
     rates = {}
     for name, cfg in presets.items():
-        rates[name] = ours(name, args.env, args.steps, args.env_threads)
+        rates[name] = ours(cfg, args.env, args.steps, args.env_threads)
         print(
             f"ours (PPO, {name} preset, {cfg.num_envs} envs, batch {cfg.batch_size}): "
             f"{rates[name]:8.0f} env steps/s",
