@@ -11,3 +11,7 @@ class UsageError(AgentsError):
 
 class CheckpointError(AgentsError):
     """A checkpoint is missing, corrupt, or does not match the requested env/architecture."""
+
+
+class EnvStateError(AgentsError):
+    """A saved env snapshot cannot be restored into these envs (another model, other envs)."""

@@ -92,6 +92,14 @@ class RolloutCollector:
         self.obs_raw = np.asarray(obs, np.float32)
         self.normalizer.update(self.obs_raw)
 
+    def start_new_episodes(self) -> None:
+        """Drop the episodes under way and reset the envs (a resume whose env snapshot does not
+        fit the envs); the normalizer keeps its statistics as they are."""
+        obs, _ = self.envs.reset()
+        self.obs_raw = np.asarray(obs, np.float32)
+        self.ep_return[:] = 0.0
+        self.ep_length[:] = 0
+
     def state_dict(self) -> dict[str, Any]:
         return {
             "obs_raw": torch.from_numpy(self.obs_raw.copy()),

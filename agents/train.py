@@ -36,7 +36,7 @@ from agents.checkpoint import (
     save_checkpoint,
 )
 from agents.config import Config
-from agents.errors import CheckpointError, UsageError
+from agents.errors import CheckpointError, EnvStateError, UsageError
 from agents.gae import compute_gae
 from agents.icm import make_icm
 from agents.networks import Actor, Critic
@@ -248,13 +248,19 @@ def train(
             _restore(payload, agent, collector, sampler, mb_rng)
             counters = {k: int(payload["counters"][k]) for k in counters}
             recent.extend(payload.get("recent_returns", []))
-            obs = set_env_state(envs, payload["env_state"])
-            if not np.array_equal(obs, collector.obs_raw):
-                log(
-                    "warning: the env did not replay to the saved state (not deterministic?); "
-                    "the resumed run will not match an uninterrupted one exactly"
-                )
-                collector.obs_raw = obs
+            try:
+                obs = set_env_state(envs, payload["env_state"])
+            except EnvStateError as err:
+                # The agent resumes as saved; only the episodes under way are lost.
+                log(f"warning: the envs cannot resume their episodes ({err}); they start anew")
+                collector.start_new_episodes()
+            else:
+                if not np.array_equal(obs, collector.obs_raw):
+                    log(
+                        "warning: the env did not replay to the saved state (not deterministic?);"
+                        " the resumed run will not match an uninterrupted one exactly"
+                    )
+                    collector.obs_raw = obs
         else:
             collector.reset()
         return _loop(

@@ -29,7 +29,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from agents.errors import UsageError
+from agents.errors import EnvStateError, UsageError
 
 
 def register_envs() -> None:
@@ -178,11 +178,14 @@ def set_env_state(envs: gym.vector.VectorEnv, states: Any) -> np.ndarray:
     native = envs.unwrapped
     if isinstance(states, dict) and "native" in states:
         if not hasattr(native, "set_state"):
-            raise ValueError("the snapshot is of a native vector env, these envs are not one")
-        native.set_state(states["native"])
+            raise EnvStateError("the snapshot is of a native vector env, these envs are not one")
+        try:
+            native.set_state(states["native"])
+        except ValueError as err:
+            raise EnvStateError(str(err)) from err
         return native.task.last_obs.copy()
     if len(states) != envs.num_envs:
-        raise ValueError(f"snapshot has {len(states)} envs, vector env has {envs.num_envs}")
+        raise EnvStateError(f"snapshot has {len(states)} envs, vector env has {envs.num_envs}")
     envs.set_attr("replay_request", list(states))
     return np.stack(envs.call("apply_replay")).astype(np.float32)
 

@@ -54,6 +54,9 @@ class ModelIndex:
     # sensordata slice of the (2, ground + obstacle tiles) "does lower leg k touch tile j?"
     leg_tile_sensors: slice
     terrain_group: int  # geom group of the tiles
+    # The motors, in action order: their rotors' qvel entries and their tendons.
+    rotor_dofs: slice
+    motor_tendons: slice
 
 
 def build_model(
@@ -105,6 +108,11 @@ def build_model(
     # Added one after another, so they read as one slice (a view) rather than a gather.
     assert not adrs or np.array_equal(np.diff(adrs), np.ones(len(adrs) - 1))
     leg_sensors = slice(adrs[0], adrs[-1] + 1) if adrs else slice(0, 0)
+    motors = ("hip_1", "knee_1", "hip_2", "knee_2")
+    rotors = [model.jnt_dofadr[obj_id(mujoco.mjtObj.mjOBJ_JOINT, f"rotor_{m}")] for m in motors]
+    tendons = [obj_id(mujoco.mjtObj.mjOBJ_TENDON, f"motor_{m}") for m in motors]
+    # Read and written through slices (views), so each must be contiguous.
+    assert (np.diff(rotors) == 1).all() and (np.diff(tendons) == 1).all()
     index = ModelIndex(
         hull_body=obj_id(mujoco.mjtObj.mjOBJ_BODY, "hull"),
         ground_tiles=block(tiles[:n_ground_tiles]),
@@ -112,5 +120,7 @@ def build_model(
         hull_contact_sensor=sensor_adr("hull_contact"),
         leg_tile_sensors=leg_sensors,
         terrain_group=int(terrain_class.geom.group),
+        rotor_dofs=slice(int(rotors[0]), int(rotors[-1]) + 1),
+        motor_tendons=slice(int(tendons[0]), int(tendons[-1]) + 1),
     )
     return model, index

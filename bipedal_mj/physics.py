@@ -23,8 +23,9 @@ from bipedal_mj.start_state import load_start_state
 from bipedal_mj.terrain import Terrain
 from bipedal_mj.tiles import TileWindow, ground_pieces, obstacle_pieces
 
-# Motor target speeds per actuator, in action order hip 1, knee 1, hip 2, knee 2.
+# Motor target speeds, in action order hip 1, knee 1, hip 2, knee 2.
 MOTOR_SPEEDS = np.array([SPEED_HIP, SPEED_KNEE, SPEED_HIP, SPEED_KNEE])
+WALKER_DOFS = 7  # hull x, z, pitch, hip 1, knee 1, hip 2, knee 2; the motors' rotors follow
 # The window of terrain placed around the hull origin: what a foot or the hull can touch. The
 # feet reach 2.3 from the hips, a fallen hull 1.2 from its origin. (The lidar needs no tiles.)
 WINDOW_BEHIND = 2.6
@@ -36,8 +37,8 @@ _OBSTACLE_PIECE = 1 << 20  # offsets obstacle piece ids from ground piece ids
 _TIME = mujoco.mjtState.mjSTATE_TIME
 # What a snapshot holds: the simulation state that mj_step reads, and the model fields that
 # differ per walker.
-_STATE_FIELDS = ("time", "qpos", "qvel", "qacc_warmstart", "ctrl", "mocap_pos", "mocap_quat")
-_PER_WALKER_FIELDS = ("actuator_forcerange", "geom_size", "geom_aabb", "geom_rbound")
+_STATE_FIELDS = ("time", "qpos", "qvel", "qacc_warmstart", "mocap_pos", "mocap_quat")
+_PER_WALKER_FIELDS = ("tendon_frictionloss", "geom_size", "geom_aabb", "geom_rbound")
 
 
 class Readings(NamedTuple):
@@ -94,9 +95,10 @@ class BipedPhysics:
         self.model.opt.timestep = 1.0 / (FPS * frame_skip)
         self.batch = Batch(self.model, nsim=n, nthread=nthread)
         b = self.batch
-        self.qpos, self.qvel = b.bind("qpos"), b.bind("qvel")  # live (n, 7) state
-        self._ctrl = b.bind("ctrl")
-        self._forcerange = b.expand("actuator_forcerange")  # per walker: the motors' torque
+        qpos, qvel = b.bind("qpos"), b.bind("qvel")
+        self.qpos, self.qvel = qpos[:, :WALKER_DOFS], qvel[:, :WALKER_DOFS]  # live (n, 7) views
+        self._rotor_speeds = qvel[:, self.index.rotor_dofs]  # live (n, 4): the target speeds
+        self._motor_torques = b.expand("tendon_frictionloss")[:, self.index.motor_tendons]
         self._sensordata = b.bind("sensordata")
         self._time = b.bind("time")
         mocap_pos, mocap_quat = b.bind("mocap_pos"), b.bind("mocap_quat")
@@ -119,6 +121,7 @@ class BipedPhysics:
         self.terrains: list[Terrain | None] = [None] * n
         self.leg_contacts = np.zeros((n, 2), dtype=bool)
         n_tiles = self._ground[0].n_tiles + self._obstacles[0].n_tiles
+        self._n_tiles = n_tiles
         self._hull_sensor = self.index.hull_contact_sensor
         self._leg_sensors = self.index.leg_tile_sensors
         self._touching_before = np.zeros((n, 2, n_tiles), dtype=bool)  # leg k on tile j, last step
@@ -142,7 +145,7 @@ class BipedPhysics:
             self._ground[i].reset(ground_pieces(terrain))
             self._obstacles[i].reset(obstacle_pieces(terrain))
             self._lidar.reset(i, terrain)
-            self.qpos[i], self.qvel[i] = self._start.at(push)
+            self.qpos[i], self.qvel[i] = self._start.at(push)  # the rotors start at rest
         self._cells[ids] = -1
         self._place_tiles(ids)
         self.batch.forward(ids)
@@ -159,19 +162,17 @@ class BipedPhysics:
     def step(self, actions: np.ndarray) -> StepEvents:
         """Advance every walker one control step under ``actions``, (n, 4) clipped to [-1, 1]."""
         # Box2D's motor: speed SPEED * sign(a) with torque up to MOTORS_TORQUE * |a|.
-        self._ctrl[:] = MOTOR_SPEEDS * np.sign(actions)
-        torque = MOTORS_TORQUE * np.abs(actions)
-        self._forcerange[:, :, 0] = -torque
-        self._forcerange[:, :, 1] = torque
+        self._rotor_speeds[:] = MOTOR_SPEEDS * np.sign(actions)
+        self._motor_torques[:] = MOTORS_TORQUE * np.abs(actions)
         self._place_tiles(np.arange(self.n))
         start_time = self._time.copy()
         record = self.batch.rollout(self.frame_skip, record=("sensordata", _TIME), out=self._record)
         sensors = record["sensordata"]
-        # A substep's record holds the sensors of the state it started from: the first
-        # substep's are the contacts at the end of the previous control step, which is what
-        # Box2D's contact listener reports; the hull is checked at every substep.
+        # A substep's record holds the sensors of the state it started from (the first
+        # substep's: the contacts at the end of the previous control step); the hull is checked
+        # at every substep.
         hull_contact = (sensors[:, :, self._hull_sensor] > 0).any(axis=1)
-        self._update_leg_contacts(sensors[:, 0])
+        self._update_leg_contacts(sensors)
         # A walker whose state went bad stops stepping, so its clock stops short.
         expected = start_time + (self.frame_skip - 0.5) * self.model.opt.timestep
         diverged = record[_TIME][:, -1, 0] < expected
@@ -195,22 +196,33 @@ class BipedPhysics:
 
     def _leg_touching(self, sensors: np.ndarray) -> np.ndarray:
         """(len(sensors), 2, tiles): whether each lower leg touches each tile."""
-        return (sensors[:, self._leg_sensors] > 0).reshape(len(sensors), 2, -1)
+        return (sensors[:, self._leg_sensors] > 0).reshape(len(sensors), 2, self._n_tiles)
 
     def _update_leg_contacts(self, sensors: np.ndarray) -> None:
-        touching, placed = self._leg_touching(sensors), self._tile_pieces.copy()
+        """Box2D's contact listener over one control step; ``sensors`` (n, substeps, ...)."""
+        touching, placed = self._leg_touching(sensors[:, 0]), self._tile_pieces.copy()
         if self.contact_flag == "touching":
             self.leg_contacts = touching.any(axis=-1)
-        else:
-            # A tile that changed piece ended its old contact and may begin a new one.
-            same = (placed == self._pieces_before)[:, None, :]
-            began = (touching & ~(self._touching_before & same)).any(axis=-1)
-            ended = (self._touching_before & ~(touching & same)).any(axis=-1) | self._spawn_contact
-            self._spawn_contact[:] = False
-            # Box2D's EndContact clears the flag. A begin in the same step comes first (the
-            # newer contact heads Box2D's contact list), so the end wins.
-            self.leg_contacts = np.where(ended, False, np.where(began, True, self.leg_contacts))
-        self._touching_before, self._pieces_before = touching, placed
+            self._touching_before, self._pieces_before = touching, placed
+            return
+        # Box2D's step first updates its contacts from the positions it starts from. A tile
+        # that changed piece ended its old contact and may begin a new one.
+        same = (placed == self._pieces_before)[:, None, :]
+        began = (touching & ~(self._touching_before & same)).any(axis=-1)
+        ended = (self._touching_before & ~(touching & same)).any(axis=-1) | self._spawn_contact
+        self._spawn_contact[:] = False
+        # Box2D's EndContact clears the flag. A begin in the same step comes first (the newer
+        # contact heads Box2D's contact list), so the end wins.
+        flags = np.where(ended, False, np.where(began, True, self.leg_contacts))
+        # Then its continuous collision stops a foot that would pass into the ground and begins
+        # that contact at the time of impact: a foot landing at walking speed (centimetres per
+        # substep) reads 1 at the end of the step it lands in, not one step later. So does any
+        # contact that appears during the step here.
+        n, substeps, width = sensors.shape
+        later = self._leg_touching(sensors[:, 1:].reshape(n * (substeps - 1), width))
+        landed = later.reshape(n, substeps - 1, *touching.shape[1:]).any(axis=1) & ~touching
+        self.leg_contacts = flags | landed.any(axis=-1)
+        self._touching_before, self._pieces_before = touching | landed, placed
 
     # -- snapshots -----------------------------------------------------------------------------
 
@@ -232,7 +244,21 @@ class BipedPhysics:
         }
 
     def set_state(self, state: dict) -> None:
-        """Restore a ``get_state`` snapshot taken from walkers of the same number and model."""
+        """Restore a ``get_state`` snapshot taken from walkers of the same number and model.
+
+        Raises ``ValueError`` (and changes nothing) for a snapshot of another model or number of
+        walkers, such as one saved before the model file changed.
+        """
+        b = self.batch
+        want = {f: b.expand(f).shape for f in _PER_WALKER_FIELDS}
+        want |= {f: b.bind(f).shape for f in _STATE_FIELDS}
+        got = {f: np.shape(v) for part in ("model", "state") for f, v in state[part].items()}
+        if got != want:
+            wrong = sorted(set(got) ^ set(want) | {f for f in got if got[f] != want.get(f)})
+            raise ValueError(
+                f"the snapshot does not fit these walkers (fields {', '.join(wrong)} differ): "
+                "it was taken from another model of the walker or another number of walkers"
+            )
         for i, fields in enumerate(state["terrains"]):
             terrain = None if fields is None else Terrain(**fields)
             self.terrains[i] = terrain
@@ -242,7 +268,6 @@ class BipedPhysics:
                 self._lidar.reset(i, terrain)
         for window, snapshot in zip(self._ground + self._obstacles, state["windows"], strict=True):
             window.restore(snapshot)
-        b = self.batch
         for field, value in state["model"].items():
             b.expand(field)[:] = value
         for field, value in state["state"].items():

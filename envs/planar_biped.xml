@@ -17,9 +17,9 @@
 <mujoco model="planar_biped">
   <compiler angle="radian" autolimits="true"/>
 
-  <!-- 50 control steps a second; the env sets timestep = 0.02 / frame_skip. implicitfast keeps
-       the stiff velocity servos (kv 1000) stable at that step. -->
-  <option timestep="0.004" gravity="0 0 -10" integrator="implicitfast" cone="pyramidal"/>
+  <!-- 50 control steps a second; the env sets timestep = 0.02 / frame_skip. Nothing in the
+       model depends on velocity outside the constraint solver, so plain Euler is exact enough. -->
+  <option timestep="0.004" gravity="0 0 -10" integrator="Euler" cone="pyramidal"/>
 
   <visual>
     <global offwidth="1280" offheight="720"/>
@@ -29,10 +29,10 @@
   <asset>
     <!-- HULL_POLY = (-30, 9) (6, 9) (34, 1) (34, -8) (-30, -8), / 30, extruded in y. -->
     <mesh name="hull" vertex="
-      -1.0 -0.15  0.3      0.2 -0.15  0.3      1.1333 -0.15  0.0333
-       1.1333 -0.15 -0.2667 -1.0 -0.15 -0.2667
-      -1.0  0.15  0.3      0.2  0.15  0.3      1.1333  0.15  0.0333
-       1.1333  0.15 -0.2667 -1.0  0.15 -0.2667"/>
+      -1.0 -0.15  0.3      0.2 -0.15  0.3      1.133333 -0.15  0.033333
+       1.133333 -0.15 -0.266667 -1.0 -0.15 -0.266667
+      -1.0  0.15  0.3      0.2  0.15  0.3      1.133333  0.15  0.033333
+       1.133333  0.15 -0.266667 -1.0  0.15 -0.266667"/>
     <material name="hull" rgba="0.5 0.2 0.9 1"/>
     <material name="leg_1" rgba="0.7 0.4 0.6 1"/>  <!-- Box2D: (178, 101, 152) -->
     <material name="leg_2" rgba="0.5 0.2 0.4 1"/>  <!-- Box2D: (128, 51, 102) -->
@@ -43,24 +43,23 @@
 
   <default>
     <!-- Box2D: restitution 0, parts collide with the ground only (contype 1 meets conaffinity 1
-         of the terrain, never another part). margin 0.015 stands in for Box2D's contact skin:
-         its polygons carry radius 0.01 each and rest 0.005 into it. Box2D's contacts are rigid;
-         timeconst 0.01 (2.5 substeps) is as stiff as stays stable, and a softer 0.02 let the
-         feet land 0.024 further forward than Box2D's under its heuristic walker. -->
+         of the terrain, never another part). The margin stands in for Box2D's contact skin (its
+         polygons carry radius 0.01 each and rest 0.005 into it, 0.015 apart). Box2D's contacts
+         and limits are rigid, so the margin, the contacts' and limits' solref / solimp, the
+         joints' armature and damping and the motors' below are what scripts/fit_model.py
+         fitted to Box2D (mujoco.sysid; docs/comparison/fit_model.json). -->
     <default class="walker">
-      <geom contype="1" conaffinity="0" condim="3" margin="0.015" group="2" friction="0.707"
-            solref="0.01 1" solimp="0.9 0.95 0.001"/>
-      <joint armature="0" damping="0"/>
-      <!-- Box2D's motor: target speed sign(a) * SPEED, torque limit 80 |a|. The env writes both
-           each control step; the large gain makes the servo as stiff as Box2D's motor solver. -->
-      <velocity kv="1000" forcerange="-80 80"/>
+      <geom contype="1" conaffinity="0" condim="3" margin="0.01682" group="2" friction="0.707"
+            solref="0.0141 1.185" solimp="0.9 0.95 0.001"/>
+      <joint armature="0.000109" damping="0.04662" solreflimit="0.03059 2.097"
+             solimplimit="0.9917 0.9958 0.001"/>
       <default class="upper_leg">
         <!-- LEG_W x LEG_H = 8 x 34 px, density 1.0 -> mass 0.30222 -->
-        <geom type="box" size="0.13333 0.08 0.56667" pos="0 0 -0.56667" mass="0.302222"/>
+        <geom type="box" size="0.133333 0.08 0.566667" pos="0 0 -0.566667" mass="0.302222"/>
       </default>
       <default class="lower_leg">
         <!-- 0.8 LEG_W x LEG_H, density 1.0 -> mass 0.24178 -->
-        <geom type="box" size="0.10667 0.07 0.56667" pos="0 0 -0.56667" mass="0.241778"/>
+        <geom type="box" size="0.106667 0.07 0.566667" pos="0 0 -0.566667" mass="0.241778"/>
       </default>
       <!-- Box2D's joint limits, as the joint reports them (its angle minus its reference). -->
       <default class="hip">
@@ -72,6 +71,18 @@
     </default>
     <!-- Box2D mixes friction as sqrt(f1 f2): legs 0.2 on terrain 2.5 give 0.707, the hull 0.1
          gives 0.5. MuJoCo takes the larger of the two, so the terrain carries the smaller value. -->
+    <!-- Box2D's motor is a velocity constraint: each step its solver drives the joint to the
+         target speed sign(a) * SPEED with a torque bounded by 80 |a|, together with contacts and
+         limits, so an impact can back-drive it. Here each joint is tied by a fixed tendon to a
+         rotor that the env spins at the target speed; the tendon's frictionloss (80 |a|, written
+         each control step) is that bounded velocity constraint, solved with the contacts. The
+         rotors' huge armature keeps their speed; they have no geoms and touch nothing.
+         (A velocity servo instead cannot be back-driven: implicit integration treats its gain
+         as damping whenever its torque is below the limit at a substep's start.) -->
+    <default class="motor">
+      <joint type="hinge" axis="0 -1 0" armature="1e6"/>
+      <tendon frictionloss="0" solreffriction="0.009668 1" solimpfriction="0.9621 0.981 0.001"/>
+    </default>
     <default class="terrain">
       <geom type="box" contype="0" conaffinity="1" condim="3" group="1" friction="0.5"
             material="grass"/>
@@ -85,7 +96,7 @@
             pos="10 -30 6.6667" xyaxes="1 0 0 0 0 1"/>
 
     <!-- Hull frame origin = Box2D's hull.position (the polygon origin, not the centre of mass). -->
-    <body name="hull" pos="4.6667 0 5.6">
+    <body name="hull" pos="4.666667 0 5.6">
       <joint name="root_x" type="slide" axis="1 0 0"/>
       <joint name="root_z" type="slide" axis="0 0 1"/>
       <joint name="root_pitch" type="hinge" axis="0 -1 0"/>
@@ -95,32 +106,55 @@
 
       <!-- Legs hang from (0, LEG_DOWN). Box2D spawns leg 1 at -0.05 rad and leg 2 at +0.05 and
            takes those as the hips' zero, so the bodies carry that turn and the hinge reads 0. -->
-      <body name="upper_leg_1" childclass="walker" pos="0 -0.09 -0.26667" axisangle="0 -1 0 -0.05">
+      <body name="upper_leg_1" childclass="walker" pos="0 -0.09 -0.266667" axisangle="0 -1 0 -0.05">
         <joint name="hip_1" class="hip"/>
         <geom name="upper_leg_1" class="upper_leg" material="leg_1"/>
-        <body name="lower_leg_1" pos="0 0 -1.13333">
+        <body name="lower_leg_1" pos="0 0 -1.133333">
           <joint name="knee_1" class="knee"/>
           <geom name="lower_leg_1" class="lower_leg" material="leg_1"/>
         </body>
       </body>
-      <body name="upper_leg_2" childclass="walker" pos="0 0.09 -0.26667" axisangle="0 -1 0 0.05">
+      <body name="upper_leg_2" childclass="walker" pos="0 0.09 -0.266667" axisangle="0 -1 0 0.05">
         <joint name="hip_2" class="hip"/>
         <geom name="upper_leg_2" class="upper_leg" material="leg_2"/>
-        <body name="lower_leg_2" pos="0 0 -1.13333">
+        <body name="lower_leg_2" pos="0 0 -1.133333">
           <joint name="knee_2" class="knee"/>
           <geom name="lower_leg_2" class="lower_leg" material="leg_2"/>
         </body>
       </body>
     </body>
+
+    <!-- The motors' rotors (see the "motor" class), after the walker so that qpos and qvel start
+         with its 7 coordinates. -->
+    <body name="rotor_hip_1" childclass="motor" pos="0 0 -10">
+      <joint name="rotor_hip_1"/><inertial pos="0 0 0" mass="1" diaginertia="1 1 1"/>
+    </body>
+    <body name="rotor_knee_1" childclass="motor" pos="0 0 -10">
+      <joint name="rotor_knee_1"/><inertial pos="0 0 0" mass="1" diaginertia="1 1 1"/>
+    </body>
+    <body name="rotor_hip_2" childclass="motor" pos="0 0 -10">
+      <joint name="rotor_hip_2"/><inertial pos="0 0 0" mass="1" diaginertia="1 1 1"/>
+    </body>
+    <body name="rotor_knee_2" childclass="motor" pos="0 0 -10">
+      <joint name="rotor_knee_2"/><inertial pos="0 0 0" mass="1" diaginertia="1 1 1"/>
+    </body>
   </worldbody>
 
-  <!-- Action order of BipedalWalker-v3: hip 1, knee 1, hip 2, knee 2. -->
-  <actuator>
-    <velocity name="hip_1" class="walker" joint="hip_1"/>
-    <velocity name="knee_1" class="walker" joint="knee_1"/>
-    <velocity name="hip_2" class="walker" joint="hip_2"/>
-    <velocity name="knee_2" class="walker" joint="knee_2"/>
-  </actuator>
+  <!-- The motors, in BipedalWalker-v3's action order: hip 1, knee 1, hip 2, knee 2. -->
+  <tendon>
+    <fixed name="motor_hip_1" class="motor">
+      <joint joint="hip_1" coef="1"/><joint joint="rotor_hip_1" coef="-1"/>
+    </fixed>
+    <fixed name="motor_knee_1" class="motor">
+      <joint joint="knee_1" coef="1"/><joint joint="rotor_knee_1" coef="-1"/>
+    </fixed>
+    <fixed name="motor_hip_2" class="motor">
+      <joint joint="hip_2" coef="1"/><joint joint="rotor_hip_2" coef="-1"/>
+    </fixed>
+    <fixed name="motor_knee_2" class="motor">
+      <joint joint="knee_2" coef="1"/><joint joint="rotor_knee_2" coef="-1"/>
+    </fixed>
+  </tendon>
 
   <!-- The hull's contact count, for the fall check at every substep. The walker touches nothing
        but the ground, so any contact is with it. -->

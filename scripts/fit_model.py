@@ -1,28 +1,24 @@
-"""Fit the walker's unreadable parameters to Box2D trajectories with ``mujoco.sysid``.
+"""Fit the walker's unreadable parameters to Box2D with ``mujoco.sysid``.
 
 Box2D's source gives the shapes, masses, friction and motor law, but not the numbers MuJoCo
 needs in their place: how stiff and damped contacts and joint limits are (Box2D's are rigid,
 solved by iteration), the contact margin that stands in for Box2D's polygon skin, joint
-armature and damping, and the velocity servo's gain. This script finds them by system
-identification: both walkers play the same open-loop action sequences from the same start
-(``bipedal_mj.compare.sequences``, ``bipedal_mj.compare.trajectories``), and
-``mujoco.sysid.optimize`` (MuJoCo's bounded Levenberg-Marquardt) minimizes the normalized
-tracking error over the first second. It fits on ``FIT_SEQUENCES`` and reports the error on the
-held-out ``HELD_OUT_SEQUENCES`` before and after.
-
-The rollouts go through ``PlanarBiped-v0`` itself rather than ``mujoco.sysid``'s default
-``mj_rollout``, because the Box2D motor law rewrites each actuator's torque limit every control
-step and the terrain tiles move with the walker; the candidate parameters are written into the
-env's compiled model in place.
+armature and damping, and how hard the motors' velocity constraint is. This script finds them
+by system identification: Box2D's walker plays its heuristic walk and open-loop sequences
+(``bipedal_mj.compare.sequences``), PlanarBiped-v0 is put into Box2D's state every few steps and
+plays Box2D's next actions, and ``mujoco.sysid.optimize`` (MuJoCo's bounded Levenberg-Marquardt)
+minimizes the scaled prediction error (``bipedal_mj.compare.model_fit.TransitionResidual``). It
+fits on ``FIT_SEQUENCES`` and reports the error on ``HELD_OUT_SEQUENCES`` (other sequences,
+other seeds) before and after.
 
     pip install "mujoco[sysid]"
-    python scripts/fit_model.py [--seeds 4] [--steps 50] [--iters 20] [--write]
+    python scripts/fit_model.py [--seeds 4] [--steps 400] [--iters 15] [--write]
 
 ``--write`` puts the fitted values into ``envs/planar_biped.xml`` (targeted attribute edits) only
-if they lower the held-out error *and* keep Box2D's heuristic walker's fall rate on
-PlanarBiped-v0 within Box2D's 95% interval (seeds 0-19) and no further from Box2D's rate than
-before (+0.05): a fit that tracks open-loop motion
-better but changes how the closed-loop walker fares is not an improvement for this env.
+if they lower the held-out error *and* leave at least as many of the report's heuristic checks
+(mean return, fall rate, distance of Box2D's heuristic walker over seeds 0-19 within Box2D's
+spread) passing as before: a model that predicts Box2D's next steps better but changes how the
+closed-loop walker fares is not an improvement for this env.
 """
 
 from __future__ import annotations
@@ -37,43 +33,42 @@ import numpy as np
 import bipedal_mj  # noqa: F401  (registers PlanarBiped-v0)
 from bipedal_mj.compare.model_fit import (
     KNOBS,
-    Residual,
-    box2d_trajectories,
+    TransitionResidual,
     read_model_values,
+    record_box2d_runs,
     write_xml,
 )
 from bipedal_mj.compare.sequences import FIT_SEQUENCES, HELD_OUT_SEQUENCES
 from bipedal_mj.model import model_path
 
 
-def heuristic_fall_rates(fitted: dict[str, float], seeds: range = range(20)) -> dict:
-    """Fall rate of Box2D's heuristic walker: Box2D, MuJoCo now, MuJoCo with the fit."""
+def heuristic_checks(values: dict[str, float] | None, seeds: range = range(20)) -> dict:
+    """The report's heuristic checks with the knobs at ``values`` (None: the model as it is)."""
     import gymnasium as gym
 
-    from bipedal_mj.compare.controllers import run_episode
+    from bipedal_mj.compare.common import ENV_IDS
+    from bipedal_mj.compare.controllers import ControllerResults, heuristic_checks, run_episode
     from bipedal_mj.compare.model_fit import apply_to_env
 
-    def rate(env: gym.Env) -> float:
-        return float(np.mean([run_episode(env, "heuristic", s).fallen for s in seeds]))
-
-    box2d = rate(gym.make("BipedalWalker-v3"))
-    env = gym.make("PlanarBiped-v0")
-    now = rate(env)
-    apply_to_env(env, fitted)
-    half = 2 * np.sqrt(max(box2d * (1 - box2d), 0.25 / len(seeds)) / len(seeds))
+    episodes = {}
+    for env_id in ENV_IDS:
+        env = gym.make(env_id)
+        if values is not None and env_id == ENV_IDS[1]:
+            apply_to_env(env, values)
+        episodes[("heuristic", env_id)] = [run_episode(env, "heuristic", s) for s in seeds]
+    checks = heuristic_checks(ControllerResults(list(seeds), episodes))
     return {
-        "box2d": box2d,
-        "low": box2d - half,
-        "high": box2d + half,
-        "before": now,
-        "fitted": rate(env),
-    }
+        c.what: {"box2d": c.box2d.mean, "mujoco": c.mujoco.mean, "low": c.low, "high": c.high}
+        for c in checks
+    } | {"passing": int(sum(c.ok for c in checks))}
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, default=4, help="seeds (initial pushes) per sequence")
-    parser.add_argument("--steps", type=int, default=50, help="control steps compared (50 = 1 s)")
+    parser.add_argument("--steps", type=int, default=400, help="longest Box2D run, control steps")
+    parser.add_argument("--horizon", type=int, default=3, help="steps predicted from each state")
+    parser.add_argument("--stride", type=int, default=4, help="steps between predicted states")
     parser.add_argument("--samples", type=int, default=48, help="random starts screened")
     parser.add_argument("--iters", type=int, default=15, help="optimizer iterations")
     parser.add_argument("--write", action="store_true", help="write the fit into the XML")
@@ -83,14 +78,14 @@ def main() -> None:
     from mujoco import sysid
 
     start = time.perf_counter()
-    # Held-out runs use other seeds (other pushes, other heuristic replays) as well.
-    fit_meas = box2d_trajectories(FIT_SEQUENCES, range(args.seeds), args.steps)
-    held_meas = box2d_trajectories(
-        HELD_OUT_SEQUENCES, range(args.seeds, 2 * args.seeds), args.steps
+    seeds, held_seeds = range(args.seeds), range(args.seeds, 2 * args.seeds)
+    fit = TransitionResidual(
+        record_box2d_runs(FIT_SEQUENCES, seeds, args.steps), args.horizon, args.stride
     )
-    fit = Residual(fit_meas, args.steps)
+    held = TransitionResidual(
+        record_box2d_runs(HELD_OUT_SEQUENCES, held_seeds, args.steps), args.horizon, args.stride
+    )
     base = read_model_values(fit.model)
-    held = Residual(held_meas, args.steps)
     before = {"fit": fit.cost(base), "held_out": held.cost(base)}
     print(f"model now: {json.dumps(base)}")
     print(f"cost before: fit {before['fit']:.4f}, held-out {before['held_out']:.4f}")
@@ -109,38 +104,32 @@ def main() -> None:
     opt, _ = sysid.optimize(
         params, fit, optimizer="mujoco", verbose=False, max_iters=args.iters, eps=1e-3
     )
-    u = opt.as_vector()
-    fitted = fit.values(u)
+    fitted = fit.values(opt.as_vector())
     after = {"fit": fit.cost(fitted), "held_out": held.cost(fitted)}
     print(f"fitted:    {json.dumps({k: round(v, 5) for k, v in fitted.items()})}")
     print(f"cost after:  fit {after['fit']:.4f}, held-out {after['held_out']:.4f}")
-    print(f"{fit.evaluations + held.evaluations} rollouts, {time.perf_counter() - start:.0f} s")
-    out = Path(args.json)
-    out.parent.mkdir(parents=True, exist_ok=True)
+    print(f"{fit.evaluations + held.evaluations} evaluations, {time.perf_counter() - start:.0f} s")
     result = {
         "before": base,
         "seeds": args.seeds,
         "steps": args.steps,
+        "horizon": args.horizon,
+        "stride": args.stride,
         "fitted": fitted,
         "cost_before": before,
         "cost_after": after,
+        "heuristic": {"before": heuristic_checks(None), "fitted": heuristic_checks(fitted)},
     }
+    out = Path(args.json)
+    out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(result, indent=1) + "\n")
-    falls = heuristic_fall_rates(fitted)
-    result["heuristic_fall_rate"] = falls
-    out.write_text(json.dumps(result, indent=1) + "\n")
+    checks = result["heuristic"]
     print(
-        f"heuristic fall rate, seeds 0-19: Box2D {falls['box2d']:.2f} "
-        f"[{falls['low']:.2f}, {falls['high']:.2f}], MuJoCo now {falls['before']:.2f}, "
-        f"fitted {falls['fitted']:.2f}"
+        f"heuristic checks passing (return, fall, distance within Box2D's spread): "
+        f"model now {checks['before']['passing']}/3, fitted {checks['fitted']['passing']}/3"
     )
     if args.write:
-        # Within Box2D's interval, and no further from Box2D's rate than the model was.
-        closed_loop_ok = (
-            falls["low"] <= falls["fitted"] <= falls["high"]
-            and abs(falls["fitted"] - falls["box2d"])
-            <= abs(falls["before"] - falls["box2d"]) + 0.05
-        )
+        closed_loop_ok = checks["fitted"]["passing"] >= checks["before"]["passing"]
         if after["held_out"] < before["held_out"] and closed_loop_ok:
             write_xml(model_path(), fitted)
             print(f"wrote the fit into {model_path()}")

@@ -19,26 +19,10 @@ import gymnasium as gym
 import numpy as np
 from gymnasium.utils import seeding
 
-from bipedal_mj.constants import INIT_X, INIT_Y, INITIAL_RANDOM
+from bipedal_mj.compare.trajectories import box2d_state
+from bipedal_mj.constants import INITIAL_RANDOM
 from bipedal_mj.start_state import START_STATE_FILE
 from bipedal_mj.terrain import generate_terrain
-
-HULL_COM = np.array([-0.020036, -0.005647])  # polygon centroid in the hull frame
-
-
-def box2d_state(env) -> tuple[np.ndarray, np.ndarray]:
-    """(qpos, qvel) of PlanarBiped's joints that reproduce the Box2D walker's current state."""
-    hull = env.hull
-    angle, omega = hull.angle, hull.angularVelocity
-    c, s = np.cos(angle), np.sin(angle)
-    r = np.array([c * HULL_COM[0] - s * HULL_COM[1], s * HULL_COM[0] + c * HULL_COM[1]])
-    v_com = np.array(hull.linearVelocity)
-    v_origin = v_com - omega * np.array([-r[1], r[0]])  # v_com = v_origin + omega x r
-    qpos = [hull.position[0] - INIT_X, hull.position[1] - INIT_Y, angle]
-    qvel = [v_origin[0], v_origin[1], omega]
-    qpos += [j.angle for j in env.joints]
-    qvel += [j.speed for j in env.joints]
-    return np.array(qpos), np.array(qvel)
 
 
 def main() -> None:

@@ -1,16 +1,17 @@
 """Which model change would make Box2D's heuristic walker walk on PlanarBiped-v0 as on Box2D?
 
 The comparison report (section 2) finds the heuristic slower on PlanarBiped-v0 than on Box2D:
-it stays longer on one leg before the supporting leg is behind it, and in some episodes it
-stops, kneeling on its swing leg. This runs the heuristic over the same seeds on Box2D, on the
-model as it is, and on variants of the model's contact, friction, limit, servo and timestep
-settings, and prints how each walks, so a candidate fix can be judged in one run.
+it stays longer on one leg before the supporting leg is behind it. This runs the heuristic
+over the same seeds on Box2D, on the model as it is, and on variants of the model's contact,
+friction, limit, motor and timestep settings, and prints how each walks, so a candidate fix
+can be judged in one run.
 
     python scripts/heuristic_variants.py [--seeds 20] [--only NAME ...]
 
 A stall is an episode that neither falls nor finishes: the time limit ends it short of the
-course's end. The variants change the env in place (``bipedal_mj.compare.model_fit``'s knobs,
-per-walker ``mujoco.batch`` option fields); nothing is written to the model file.
+course's end (a walker slower than Box2D's, whose unfallen walks all finish). The variants
+change the env in place (``bipedal_mj.compare.model_fit``'s knobs, per-walker ``mujoco.batch``
+option fields); nothing is written to the model file.
 """
 
 from __future__ import annotations
@@ -36,8 +37,12 @@ VARIANTS: dict[str, tuple[dict, dict, dict]] = {
     "harder friction (elliptic cone, impratio 10)": ({}, {}, {"cone": ELLIPTIC, "impratio": 10}),
     "stiffer contacts (timeconst 0.005)": ({}, {"contact_timeconst": 0.005}, {}),
     "stiffer joint limits (timeconst 0.005)": ({}, {"limit_timeconst": 0.005}, {}),
-    "weaker servo (kv 200)": ({}, {"kv": 200.0}, {}),
-    "stiffer servo (kv 5000)": ({}, {"kv": 5000.0}, {}),
+    "softer motor (timeconst 0.02, impedance 0.9)": (
+        {},
+        {"motor_timeconst": 0.02, "motor_impedance": 0.9},
+        {},
+    ),
+    "larger margin (0.02)": ({}, {"margin": 0.02}, {}),
     "10 substeps": ({"frame_skip": 10}, {}, {}),
     "sysid fit (docs/comparison/fit_model.json)": ({}, "fit", {}),
 }

@@ -134,6 +134,26 @@ def test_resume_can_extend_a_finished_run(tmp_path):
     assert all(torch.equal(a[k], b[k]) for k in a)
 
 
+@pytest.mark.skipif(ENV != "PlanarBiped-v0", reason="needs the native vector env's snapshot")
+def test_resume_after_a_model_change_keeps_the_agent_and_restarts_the_episodes(tmp_path):
+    from agents.checkpoint import save_checkpoint
+
+    cfg = _cfg(total_steps=2048)
+    run = tmp_path / "run"
+    train(cfg, run, progress=False)
+    payload = load_checkpoint(run)
+    physics = payload["env_state"]["native"]["task"]["physics"]
+    # As a snapshot saved before the motors were tendons: the servos' torque limits instead.
+    physics["model"]["actuator_forcerange"] = physics["model"].pop("tendon_frictionloss")
+    save_checkpoint(run / "checkpoint.pt", payload)
+    said = []
+    train(cfg.replace(total_steps=4096), run, resume=True, progress=False, log=said.append)
+    assert any("cannot resume their episodes" in line for line in said), said
+    resumed = load_checkpoint(run)
+    assert resumed["counters"]["global_step"] == 4096
+    assert resumed["normalizer"]["count"] == payload["normalizer"]["count"] + 2048
+
+
 def test_anneal_lr_decays_every_learning_rate_linearly(tmp_path):
     cfg = _cfg(algo="ppo-icm", total_steps=4096, anneal_lr=True)  # 4 updates of 1024
     train(cfg, tmp_path / "run", progress=False)

@@ -106,3 +106,35 @@ def test_aligned_trajectories_start_in_the_same_state():
     for name in SIGNALS:
         assert abs(b[name][0] - m[name][0]) < 1e-4, name
     assert abs(b["hull_height"][5] - m["hull_height"][5]) < 0.02  # a passive settle tracks
+
+
+def test_box2d_state_put_into_planar_biped_reads_back_the_same():
+    import gymnasium as gym
+
+    from bipedal_mj.compare.trajectories import aligned_start, box2d_readings, box2d_state
+
+    box2d, ours = gym.make("BipedalWalker-v3"), gym.make("PlanarBiped-v0")
+    aligned_start(box2d, 5)
+    for _ in range(20):  # a moving state, not the settled start
+        box2d.step(np.array([0.5, -0.5, -0.3, 0.8], dtype=np.float32))
+    ours.reset(seed=5)
+    physics = ours.unwrapped.physics
+    physics.qpos[0], physics.qvel[0] = box2d_state(box2d)
+    r = physics.readings()
+    got = np.concatenate([[r.x[0], r.y[0], r.angle[0], r.angular_velocity[0], r.vx[0], r.vy[0]],
+                          r.joint_angles[0], r.joint_speeds[0]])  # fmt: skip
+    np.testing.assert_allclose(got, box2d_readings(box2d), atol=1e-5)
+
+
+def test_transition_residual_prefers_the_model_to_a_wrong_one():
+    from bipedal_mj.compare.model_fit import (
+        TransitionResidual,
+        read_model_values,
+        record_box2d_runs,
+    )
+
+    residual = TransitionResidual(record_box2d_runs(("heuristic",), range(1), 80))
+    now = read_model_values(residual.model)
+    wrong = {**now, "margin": 0.005, "motor_impedance": 0.9}
+    assert residual.cost(now) < residual.cost(wrong)
+    assert residual.evaluations == 2

@@ -340,3 +340,51 @@ def test_a_blown_up_simulation_ends_the_episode_with_a_flag_not_nan(tmp_path, mo
         warnings.simplefilter("ignore")  # MuJoCo's own warning about the bad state
         obs, reward, term, trunc, info = env.step(ZERO)
     assert term and info["diverged"] and np.isfinite(obs).all() and reward == 0.0
+
+
+def lifted(env: gym.Env, height: float = 2.0):
+    """The walker's physics after a reset, raised ``height`` into the air and at rest."""
+    env.reset(seed=0)
+    physics = env.unwrapped.physics
+    physics.qpos[0, 1] += height
+    physics.qvel[0] = 0.0
+    physics.batch.forward()
+    return physics
+
+
+def test_motor_reaches_its_target_speed_in_one_step_when_its_torque_allows():
+    physics = lifted(make())
+    # Box2D's motor: a light leg in the air is at SPEED * sign(a) after one step of full torque,
+    # neither short of it nor past it (a velocity servo clamped at its bound overshoots).
+    physics.step(np.array([[0.0, 1.0, 0.0, -1.0]]))
+    assert physics.readings().joint_speeds[0, 1] == pytest.approx(6.0, abs=0.05)
+    assert physics.readings().joint_speeds[0, 3] == pytest.approx(-6.0, abs=0.05)
+
+
+def test_a_foot_that_lands_during_a_step_reads_contact_at_its_end():
+    import mujoco
+
+    env = make(terrain_roughness=0.0)
+    physics = lifted(env, height=0.15)
+    model = physics.model
+    lower_legs = [
+        mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, f"lower_leg_{k}") for k in (1, 2)
+    ]
+    found = False
+    for _ in range(30):
+        before = physics.leg_contacts.copy()
+        env.unwrapped.step(ZERO)
+        data = physics.data(0)
+        mujoco.mj_forward(physics.batch.get_model(0), data)
+        body = data.model.geom_bodyid
+        touching = [
+            any(lower_legs[k] in (body[c.geom1], body[c.geom2]) for c in data.contact[: data.ncon])
+            for k in range(2)
+        ]
+        for k in range(2):
+            if touching[k] and not before[0, k]:
+                assert physics.leg_contacts[0, k], "a landing read 0 at the end of its step"
+                found = True
+        if found:
+            break
+    assert found, "the dropped walker never landed"

@@ -139,6 +139,20 @@ def run_controllers(
     return ControllerResults(list(seeds), out)
 
 
+def box2d_in_fresh_envs(seeds: list[int]) -> list[Episode]:
+    """Box2D's heuristic walker over ``seeds``, each episode in a newly made env.
+
+    Box2D's result on a seed depends on what its world simulated before (the order in which it
+    finds and solves contacts), so these differ from the same seeds played one after another.
+    """
+    episodes = []
+    for s in seeds:
+        env = gym.make(BOX2D_ID)
+        episodes.append(run_episode(env, "heuristic", s))
+        env.close()
+    return episodes
+
+
 @dataclass(frozen=True)
 class Check:
     """Whether one MuJoCo statistic lies within Box2D's spread."""
@@ -173,8 +187,11 @@ def heuristic_checks(results: ControllerResults) -> list[Check]:
     return checks
 
 
-def section(results: ControllerResults) -> tuple[str, list[Check]]:
-    """Markdown of section 2 and the heuristic checks."""
+def section(
+    results: ControllerResults, box2d_fresh: list[Episode] | None = None
+) -> tuple[str, list[Check]]:
+    """Markdown of section 2 and the heuristic checks (``box2d_fresh``: see
+    ``box2d_in_fresh_envs``)."""
     rows = []
     for c in CONTROLLERS:
         if (c, ENV_IDS[0]) not in results.episodes:
@@ -249,6 +266,17 @@ def section(results: ControllerResults) -> tuple[str, list[Check]]:
             + ". The walk is chaotic: the same seed gives unrelated outcomes on the two envs "
             "(and on Box2D under tiny perturbations), so only the distributions compare.",
         ]
+        if box2d_fresh:
+            ret = Spread.of([e.ret for e in box2d_fresh])
+            fall = np.mean([e.fallen for e in box2d_fresh])
+            dist = Spread.of([e.distance for e in box2d_fresh])
+            text += [
+                "",
+                "Box2D is not reproducible across runs: its result on a seed depends on what "
+                "its world simulated before. The same seeds, each in a newly made "
+                f"BipedalWalker-v3: return {ret.fmt(1)}, fall rate {fall:.2f}, distance "
+                f"{dist.fmt(1)} (above: played after the zero and random controllers' episodes).",
+            ]
         phases = {e: phase_lengths(results.get("heuristic", e)) for e in ENV_IDS}
         names = sorted(set(phases[ENV_IDS[0]]) | set(phases[ENV_IDS[1]]))
         text += [

@@ -33,11 +33,11 @@ def section(spaces: dict, checks: list[Check], dynamics: dict, speed: dict) -> s
         [
             "Motor",
             f"largest knee speed seen: {knee_b:.2f} x target on Box2D, {knee_m:.2f} x on MuJoCo",
-            "Box2D's motor is a velocity constraint solved together with contacts and limits "
-            "(impulse clamped at 80 \\|a\\| dt): while its impulse limit holds it ends each step "
-            "exactly at the target speed (joints beyond it are driven by falls or free motors); "
-            "ours is a velocity servo whose torque clamp is rewritten each control step, which "
-            "overshoots by up to h T / I per substep while clamped.",
+            "Both are velocity constraints toward the target speed with a torque bound of "
+            "80 \\|a\\|, solved together with contacts and limits: Box2D's is rigid within one "
+            "20 ms step; ours (a frictionloss tendon to a rotor spun at the target) is soft over "
+            "5 substeps (solreffriction, solimpfriction: fitted). Speeds past the target come "
+            "from falls and free motors on both.",
         ]
     )
     over = {}
@@ -57,14 +57,38 @@ def section(spaces: dict, checks: list[Check], dynamics: dict, speed: dict) -> s
         ]
     )
     hold = dynamics["gaps"].get("hold", {})
+    one_step = dynamics.get("one_step", {})
     rows.append(
         [
             "Contact",
             "passive settle (`hold`): RMS gap over 1 s of hull height "
-            f"{hold.get('hull_height', 0):.4f}, hull angle {hold.get('hull_angle', 0):.4f} rad",
-            "Box2D's contacts are rigid with a 0.01 polygon skin; MuJoCo's are soft (solref, "
-            "solimp) with a margin in place of the skin, so feet sink and slip slightly "
-            "differently under load.",
+            f"{hold.get('hull_height', 0):.4f}, hull angle {hold.get('hull_angle', 0):.4f} rad"
+            + (
+                f"; one-step error of vx {one_step['vx'][0]:.3f} m/s, vy "
+                f"{one_step['vy'][0]:.3f} m/s (section 3)"
+                if one_step
+                else ""
+            ),
+            "Box2D's contacts are rigid with a 0.01 polygon skin, and its continuous collision "
+            "stops a landing foot dead at its time of impact; MuJoCo's are soft (solref, solimp, "
+            "fitted) with a margin in place of the skin, so a foot landing at walking speed "
+            "(centimetres per substep) takes a few substeps to stop and slides on a little.",
+        ]
+    )
+    rows.append(
+        [
+            "Contact flag",
+            "share of steps with the flag on (section 1's observations): "
+            + ", ".join(
+                f"leg {k} Box2D {_obs(stats, b, f'leg_{k}_contact').mean:.3f}, MuJoCo "
+                f"{_obs(stats, m, f'leg_{k}_contact').mean:.3f}"
+                for k in (1, 2)
+            ),
+            "Box2D's contact listener reports a landing in the step it happens (its continuous "
+            "collision begins the contact at the time of impact), else at the next step's "
+            "collision pass; ours reads 1 at the end of the step in which the contact first "
+            "appears at a substep's start, so a contact that appears in a step's last substep "
+            "reads 1 one step late, and a slow touch-down one step early.",
         ]
     )
     parted = {k: v for k, v in dynamics["partings"].items() if v[0] is not None}
@@ -84,14 +108,6 @@ def section(spaces: dict, checks: list[Check], dynamics: dict, speed: dict) -> s
         "The heuristic has no notion of balance (Gymnasium's own comment); it walks on a knife "
         "edge, so the small differences above decide many of its episodes."
     )
-    slower = (
-        "Not chaos alone: on MuJoCo the heuristic walks slower (section 2's speed column) and "
-        "some episodes stall, the walker kneeling on its swing leg until the time limit. "
-        "Varying friction (noslip, elliptic cones), contact and joint-limit stiffness, servo "
-        "gain, substeps and the sysid fit did not bring its speed near Box2D's "
-        "(`scripts/heuristic_variants.py`, `docs/comparison/heuristic_variants.txt`); the "
-        "cause is not found yet."
-    )
     for ch in checks:
         rows.append(
             [
@@ -99,9 +115,19 @@ def section(spaces: dict, checks: list[Check], dynamics: dict, speed: dict) -> s
                 f"Box2D {ch.box2d.mean:.2f}, MuJoCo {ch.mujoco.mean:.2f} (difference "
                 f"{ch.mujoco.mean - ch.box2d.mean:+.2f}; Box2D's spread "
                 f"[{ch.low:.2f}, {ch.high:.2f}])",
-                slower if ch.what == "distance" else chaos,
+                chaos,
             ]
         )
+    rows.append(
+        [
+            "Heuristic gait",
+            "section 2's speed column and gait-phase table",
+            "The heuristic tips forward over its stance foot more slowly on MuJoCo (longer "
+            "stay_on_one_leg phases): where a landing foot comes to rest decides how far the "
+            "hull is ahead of it, and the contact row above is where the two differ. From the "
+            "same settled stance (no landing) the two walkers tip alike.",
+        ]
+    )
     if speed:
         ratio = speed[m]["single"] / speed[b]["single"]
         rows.append(
@@ -124,8 +150,9 @@ def _model_fit_text() -> str:
     env.close()
     lines = [
         "**Model parameters that Box2D's source cannot give** (fitted by "
-        "`scripts/fit_model.py` with `mujoco.sysid` against Box2D's open-loop trajectories), "
-        "as the model has them now:",
+        "`scripts/fit_model.py` with `mujoco.sysid` to the one-step prediction error of "
+        "section 3, on Box2D's heuristic walk and open-loop sequences), as the model has them "
+        "now:",
         "",
     ]
     fit = json.loads(FIT_RESULTS.read_text()) if FIT_RESULTS.is_file() else None
@@ -141,27 +168,35 @@ def _model_fit_text() -> str:
         cb, ca = fit["cost_before"], fit["cost_after"]
         lines += [
             "",
-            f"Fit ({FIT_RESULTS.name}): tracking cost on the fit sequences {cb['fit']:.2f} -> "
+            f"Fit ({FIT_RESULTS.name}): prediction cost on the fit sequences {cb['fit']:.2f} -> "
             f"{ca['fit']:.2f}, on the held-out sequences {cb['held_out']:.2f} -> "
             f"{ca['held_out']:.2f}.",
         ]
-        falls = fit.get("heuristic_fall_rate")
-        if falls:
+        checks = fit.get("heuristic")
+        if checks:
             applied = all(
                 abs(now[k.name] - fit["fitted"][k.name]) < 1e-3 * (1 + abs(now[k.name]))
                 for k in KNOBS
             )
+            before, fitted = checks["before"], checks["fitted"]
             lines += [
                 "",
-                f"Heuristic fall rate over seeds 0-19 with the model before the fit "
-                f"{falls['before']:.2f}, with the fit {falls['fitted']:.2f}; Box2D "
-                f"{falls['box2d']:.2f}, interval [{falls['low']:.2f}, {falls['high']:.2f}]. "
+                "Box2D's heuristic walker over seeds 0-19, mean return / fall rate / distance: "
+                + ", ".join(
+                    f"{name} {c['return']['mujoco']:.1f} / {c['fall']['mujoco']:.2f} / "
+                    f"{c['distance']['mujoco']:.1f} ({c['passing']} of 3 within Box2D's spread)"
+                    for name, c in (("model before the fit", before), ("fitted", fitted))
+                )
+                + f"; Box2D {before['return']['box2d']:.1f} / {before['fall']['box2d']:.2f} / "
+                f"{before['distance']['box2d']:.1f} (the fit's own run: these statistics are "
+                "chaotic, and the model has changed by rounding since, so section 2 has this "
+                "run's). "
                 + (
                     "The fit is in the model."
                     if applied
                     else "The fit is **not** in the model: `scripts/fit_model.py --write` only "
-                    "writes a fit that keeps that rate inside Box2D's interval and no further "
-                    "from Box2D's than before."
+                    "writes a fit that lowers the held-out error and passes at least as many of "
+                    "these checks as the model did."
                 ),
             ]
     return "\n".join(lines)

@@ -130,9 +130,36 @@ def plot(results: list[SequenceResult], out_dir: Path) -> list[str]:
     return files
 
 
+def one_step_errors(seeds: list[int], steps: int = 400) -> dict[str, tuple[float, float]]:
+    """Per state quantity: (RMS error of PlanarBiped's one-step prediction from Box2D's states
+    along Box2D's heuristic walk, RMS of Box2D's own change over that step)."""
+    from bipedal_mj.compare.model_fit import (
+        STATE_SCALES,
+        TransitionResidual,
+        read_model_values,
+        record_box2d_runs,
+    )
+
+    runs = record_box2d_runs(("heuristic",), seeds, steps)
+    residual = TransitionResidual(runs, horizon=1, stride=1)
+    errors = residual.errors(read_model_values(residual.model))[:, 0] * list(STATE_SCALES.values())
+    changes = np.concatenate([np.diff(run.readings, axis=0) for run in runs])
+    rms = lambda a: np.sqrt(np.mean(a**2, axis=0))  # noqa: E731
+    return {
+        name: (float(e), float(c))
+        for name, e, c in zip(STATE_SCALES, rms(errors), rms(changes), strict=True)
+    }
+
+
+def _one_step_table(errors: dict[str, tuple[float, float]]) -> str:
+    rows = [[name, f"{e:.4f}", f"{c:.4f}", f"{e / c:.2f}"] for name, (e, c) in errors.items()]
+    return md_table(["quantity", "one-step error (RMS)", "Box2D's change (RMS)", "ratio"], rows)
+
+
 def section(seeds: list[int], steps: int, out_dir: Path) -> tuple[str, dict]:
     """Markdown of section 3 (with charts written to ``out_dir``) and its numbers."""
     results = run_sequences(seeds, steps)
+    one_step = one_step_errors(seeds)
     files = plot(results, out_dir)
     rows, partings = [], {}
     for r in results:
@@ -169,6 +196,15 @@ def section(seeds: list[int], steps: int, out_dir: Path) -> tuple[str, dict]:
             ),
             "",
             *[f"![{f}]({f})" for f in files],
+            "",
+            "Whole trajectories part because both walkers are chaotic, so the model is judged "
+            "(and fitted, `scripts/fit_model.py`) step by step instead: at every state of Box2D's "
+            f"heuristic walk (seeds {seeds[0]}-{seeds[-1]}, up to 400 steps), PlanarBiped-v0 is "
+            "put into that state and plays Box2D's next action. Error of its next state against "
+            "Box2D's (units: m, rad, m/s, rad/s; x, y = hull origin, vx, vy = centre of mass), "
+            "beside how much Box2D's state itself changed in that step:",
+            "",
+            _one_step_table(one_step),
         ]
     )
-    return text, {"gaps": gaps, "partings": partings, "files": files}
+    return text, {"gaps": gaps, "partings": partings, "files": files, "one_step": one_step}

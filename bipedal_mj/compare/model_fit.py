@@ -1,15 +1,17 @@
-"""Model fitting against Box2D trajectories: the knobs, their model fields, the residual.
+"""Model fitting against Box2D: the knobs, their model fields, and the one-step residual.
 
 Used by ``scripts/fit_model.py`` (which runs ``mujoco.sysid.optimize`` over them) and by the
 report, which lists the knobs' current values. Box2D's source gives shapes, masses, friction
 and the motor law, but not what MuJoCo needs in their place: contact and joint-limit stiffness
 and damping (Box2D's are rigid, solved by iteration), the contact margin standing in for
-Box2D's polygon skin, joint armature and damping, and the velocity servo's gain.
+Box2D's polygon skin, joint armature and damping, and how hard the motors' velocity constraint
+is.
 
-The rollouts go through ``PlanarBiped-v0`` itself rather than ``mujoco.sysid``'s default
-``mj_rollout``: the Box2D motor law rewrites each actuator's torque limit every control step
-and the terrain tiles move with the walker. Candidate values are written into the env's
-compiled model in place.
+The residual is a teacher-forced prediction error: Box2D's walker plays a sequence (its heuristic
+walk, or an open-loop one) and every few steps PlanarBiped-v0 is put into Box2D's state and
+plays the next few of Box2D's actions. Whole trajectories are no use here: both walkers are
+chaotic, so two rollouts part within a few tenths of a second whatever the parameters, and
+their gap measures that chaos more than the model.
 """
 
 from __future__ import annotations
@@ -23,31 +25,41 @@ import gymnasium as gym
 import mujoco
 import numpy as np
 
-from bipedal_mj.compare.sequences import actions_for
-from bipedal_mj.compare.trajectories import BOX2D_ID, MUJOCO_ID, Trajectory, record
+from bipedal_mj.compare.sequences import named_sequences
+from bipedal_mj.compare.trajectories import (
+    BOX2D_ID,
+    MUJOCO_ID,
+    aligned_start,
+    box2d_readings,
+    box2d_state,
+)
 from bipedal_mj.model import model_path
 
 # Ids only: every model built from planar_biped.xml numbers the walker's parts alike.
 _NAMES_MODEL = mujoco.MjModel.from_xml_path(str(model_path()))
 
-# Signals compared, with the scale that makes one unit of residual (a "typical" error).
-SCALES = {
-    "hull_angle": 0.05,
-    "hull_angular_velocity": 0.5,
-    "x_velocity": 0.2,
-    "y_velocity": 0.2,
-    "hull_height": 0.02,
-    "hip_1_angle": 0.05,
-    "knee_1_angle": 0.05,
-    "hip_2_angle": 0.05,
-    "knee_2_angle": 0.05,
-    "hip_1_speed": 1.0,
-    "knee_1_speed": 1.0,
-    "hip_2_speed": 1.0,
-    "knee_2_speed": 1.0,
+# The state compared, in Box2D's frames (see ``box2d_readings``), with the scale that makes one
+# unit of residual (a "typical" one-step error).
+STATE_SCALES = {
+    "x": 0.01,
+    "y": 0.01,
+    "angle": 0.01,
+    "angular_velocity": 0.1,
+    "vx": 0.05,
+    "vy": 0.05,
+    "hip_1_angle": 0.02,
+    "knee_1_angle": 0.02,
+    "hip_2_angle": 0.02,
+    "knee_2_angle": 0.02,
+    "hip_1_speed": 0.5,
+    "knee_1_speed": 0.5,
+    "hip_2_speed": 0.5,
+    "knee_2_speed": 0.5,
 }
+_SCALES = np.array(list(STATE_SCALES.values()))
 WALKER_GEOMS = ("hull", "upper_leg_1", "lower_leg_1", "upper_leg_2", "lower_leg_2")
 JOINTS = ("hip_1", "knee_1", "hip_2", "knee_2")
+MOTOR_TENDONS = tuple(f"motor_{j}" for j in JOINTS)
 
 
 @dataclass(frozen=True)
@@ -81,14 +93,16 @@ KNOBS = (
     Knob("limit_impedance", 0.9, 0.999, False),  # solimplimit d0 = d_width
     Knob("armature", 1e-4, 0.03, True),
     Knob("damping", 1e-3, 0.5, True),
-    Knob("kv", 100.0, 10000.0, True),
+    Knob("motor_timeconst", 0.008, 0.05, True),  # motor tendons' solreffriction[0]
+    Knob("motor_impedance", 0.9, 0.999, False),  # solimpfriction d0 = d_width
 )
 
 
 def read_model_values(model: mujoco.MjModel) -> dict[str, float]:
-    """The knobs' values in a compiled model (walker geom / joint / actuator 0)."""
+    """The knobs' values in a compiled model (walker geom / joint / motor 0)."""
     g = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, WALKER_GEOMS[1])
     j = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, JOINTS[0])
+    t = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_TENDON, MOTOR_TENDONS[0])
     d = model.jnt_dofadr[j]
     return {
         "contact_timeconst": float(model.geom_solref[g, 0]),
@@ -99,7 +113,8 @@ def read_model_values(model: mujoco.MjModel) -> dict[str, float]:
         "limit_impedance": float(model.jnt_solimp[j, 0]),
         "armature": float(model.dof_armature[d]),
         "damping": float(model.dof_damping[d]),
-        "kv": float(model.actuator_gainprm[0, 0]),
+        "motor_timeconst": float(model.tendon_solref_fri[t, 0]),
+        "motor_impedance": float(model.tendon_solimp_fri[t, 0]),
     }
 
 
@@ -119,6 +134,11 @@ def apply_to_env(env: gym.Env, values: dict[str, float]) -> None:
         batch.set_const()
 
 
+def _impedance_pair(d0: float) -> tuple[float, float]:
+    """solimp (d0, d_width): the impedance rises from d0 halfway to 1 over the solimp width."""
+    return d0, min(d0 + 0.5 * (1 - d0), 0.9999)
+
+
 def _write(field, values: dict[str, float]) -> None:
     model = _NAMES_MODEL
     for name in WALKER_GEOMS:
@@ -128,58 +148,106 @@ def _write(field, values: dict[str, float]) -> None:
     for name in JOINTS:
         j = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, name)
         field("jnt_solref")[j] = values["limit_timeconst"], values["limit_dampratio"]
-        imp = values["limit_impedance"]
-        field("jnt_solimp")[j, :2] = imp, min(imp + 0.5 * (1 - imp), 0.9999)
+        field("jnt_solimp")[j, :2] = _impedance_pair(values["limit_impedance"])
         d = model.jnt_dofadr[j]
         field("dof_armature")[d] = values["armature"]
         field("dof_damping")[d] = values["damping"]
-    field("actuator_gainprm")[:, 0] = values["kv"]
-    field("actuator_biasprm")[:, 2] = -values["kv"]
+    for name in MOTOR_TENDONS:
+        t = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_TENDON, name)
+        field("tendon_solref_fri")[t, 0] = values["motor_timeconst"]
+        field("tendon_solimp_fri")[t, :2] = _impedance_pair(values["motor_impedance"])
 
 
-def box2d_trajectories(
-    names: tuple[str, ...], seeds: range, steps: int
-) -> dict[tuple[str, int], Trajectory]:
-    """Box2D's trajectories, the measurements."""
+# -- measurements ------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Box2DRun:
+    """Box2D's walker playing one sequence from the aligned start of ``seed``.
+
+    ``qpos``, ``qvel`` (steps + 1, 7) are its states in PlanarBiped's coordinates
+    (``box2d_state``), ``readings`` (steps + 1, 14) the same states in Box2D's frames, and
+    ``actions`` (steps, 4) what it played; the run stops early where Box2D's episode ended.
+    """
+
+    name: str
+    seed: int
+    qpos: np.ndarray
+    qvel: np.ndarray
+    readings: np.ndarray
+    actions: np.ndarray
+
+
+def record_box2d_runs(names: tuple[str, ...], seeds: range, steps: int) -> list[Box2DRun]:
+    """Box2D's runs of every sequence in ``names`` ("heuristic" = its closed-loop walker)."""
+    from bipedal_mj.heuristic import HeuristicWalker
+
     env = gym.make(BOX2D_ID)
-    out = {
-        (n, s): record(env, s, actions_for(n, s, steps), stop_on_end=False)
-        for n in names
-        for s in seeds
-    }
+    fixed = named_sequences(steps)
+    runs = []
+    for name in names:
+        for seed in seeds:
+            obs = aligned_start(env, seed)
+            policy = HeuristicWalker() if name == "heuristic" else None
+            states, readings, actions = [box2d_state(env)], [box2d_readings(env)], []
+            for t in range(steps):
+                action = policy(obs) if policy is not None else fixed[name][t]
+                obs, _, terminated, truncated, _ = env.step(action)
+                actions.append(np.asarray(action, dtype=np.float64))
+                states.append(box2d_state(env))
+                readings.append(box2d_readings(env))
+                if terminated or truncated:
+                    break
+            qpos, qvel = (np.array(part) for part in zip(*states, strict=True))
+            runs.append(Box2DRun(name, seed, qpos, qvel, np.array(readings), np.array(actions)))
     env.close()
-    return out
+    return runs
 
 
-class Residual:
-    """Tracking error of PlanarBiped-v0 against the Box2D trajectories, per knob setting."""
+class TransitionResidual:
+    """Teacher-forced error of PlanarBiped-v0 on Box2D runs, per knob setting.
 
-    def __init__(self, measured: dict[tuple[str, int], Trajectory], steps: int) -> None:
+    From every ``stride``-th state of each run, PlanarBiped-v0 starts in Box2D's state and plays
+    Box2D's next ``horizon`` actions; the residual is the scaled difference of the two walkers'
+    states after each of those steps (``STATE_SCALES``).
+    """
+
+    def __init__(self, runs: list[Box2DRun], horizon: int = 3, stride: int = 4) -> None:
         self.env = gym.make(MUJOCO_ID)
         self.model = self.env.unwrapped.physics.model
-        self.measured = measured
-        self.steps = steps
-        self.actions = {key: actions_for(*key, steps) for key in measured}
+        self.runs, self.horizon, self.stride = runs, horizon, stride
         self.evaluations = 0
 
     def values(self, u: np.ndarray) -> dict[str, float]:
         return {k.name: k.value(ui) for k, ui in zip(KNOBS, u, strict=True)}
 
-    def one(self, u: np.ndarray) -> np.ndarray:
-        return self.of_values(self.values(u))
+    def errors(self, values: dict[str, float]) -> np.ndarray:
+        """(windows, horizon, 14) scaled state errors with the knobs at ``values``."""
+        apply_to_env(self.env, values)
+        env = self.env.unwrapped  # stepped past its episode ends, which these windows ignore
+        physics = env.physics
+        out = []
+        for run in self.runs:
+            env.reset(seed=run.seed)  # the same course as Box2D's
+            for start in range(0, len(run.actions) - self.horizon + 1, self.stride):
+                physics.qpos[0], physics.qvel[0] = run.qpos[start], run.qvel[start]
+                physics.batch.forward()
+                window = []
+                for k in range(start, start + self.horizon):
+                    env.step(run.actions[k].astype(np.float32))
+                    window.append(_readings_row(physics) - run.readings[k + 1])
+                out.append(window)
+        self.evaluations += 1
+        err = np.array(out) / _SCALES
+        return np.nan_to_num(err, nan=100.0, posinf=100.0, neginf=-100.0)
 
     def of_values(self, values: dict[str, float]) -> np.ndarray:
         """Normalized residual vector with the knobs at ``values``."""
-        apply_to_env(self.env, values)
-        parts = []
-        for (name, seed), want in self.measured.items():
-            got = record(self.env, seed, self.actions[(name, seed)], stop_on_end=False)
-            for signal, scale in SCALES.items():
-                diff = (got[signal][1:] - want[signal][1:]) / scale
-                parts.append(np.nan_to_num(diff, nan=10.0, posinf=10.0, neginf=-10.0))
-        self.evaluations += 1
-        r = np.concatenate(parts)
+        r = self.errors(values).ravel()
         return r / math.sqrt(len(r))
+
+    def one(self, u: np.ndarray) -> np.ndarray:
+        return self.of_values(self.values(u))
 
     def __call__(self, x: np.ndarray, params: object = None) -> tuple[list, list, list]:
         """``mujoco.sysid`` residual signature: vectorized over the columns of a 2-D x."""
@@ -192,12 +260,21 @@ class Residual:
         return float(r @ r)
 
 
+def _readings_row(physics) -> np.ndarray:
+    r = physics.readings([0])
+    head = [r.x[0], r.y[0], r.angle[0], r.angular_velocity[0], r.vx[0], r.vy[0]]
+    return np.concatenate([head, r.joint_angles[0], r.joint_speeds[0]])
+
+
+# -- the model file ----------------------------------------------------------------------------
+
+
 def _fmt(v: float) -> str:
     return f"{v:.4g}"
 
 
 def write_xml(path: Path, values: dict[str, float]) -> None:
-    """Targeted attribute edits of the walker's defaults in ``planar_biped.xml``."""
+    """Targeted attribute edits of the walker's and the motors' defaults in the model file."""
     text = path.read_text()
 
     def sub(pattern: str, repl: str) -> None:
@@ -212,12 +289,18 @@ def write_xml(path: Path, values: dict[str, float]) -> None:
         geom + r'solref="[^"]*"',
         rf'\g<1>solref="{_fmt(values["contact_timeconst"])} {_fmt(values["contact_dampratio"])}"',
     )
-    imp = values["limit_impedance"]
+    d0, width = _impedance_pair(values["limit_impedance"])
     joint = (
         f'<joint armature="{_fmt(values["armature"])}" damping="{_fmt(values["damping"])}" '
         f'solreflimit="{_fmt(values["limit_timeconst"])} {_fmt(values["limit_dampratio"])}" '
-        f'solimplimit="{_fmt(imp)} {_fmt(min(imp + 0.5 * (1 - imp), 0.9999))} 0.001"/>'
+        f'solimplimit="{_fmt(d0)} {_fmt(width)} 0.001"/>'
     )
     sub(r'(<default class="walker">.*?)<joint [^>]*/>', rf"\g<1>{joint}")
-    sub(r'(<default class="walker">.*?<velocity )kv="[^"]*"', rf'\g<1>kv="{_fmt(values["kv"])}"')
+    d0, width = _impedance_pair(values["motor_impedance"])
+    tendon = r'(<default class="motor">.*?<tendon [^>]*?)'
+    motor = _fmt(values["motor_timeconst"])
+    sub(tendon + r'solreffriction="[^"]*"', rf'\g<1>solreffriction="{motor} 1"')
+    sub(
+        tendon + r'solimpfriction="[^"]*"', rf'\g<1>solimpfriction="{_fmt(d0)} {_fmt(width)} 0.001"'
+    )
     path.write_text(text)

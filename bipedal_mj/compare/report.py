@@ -50,7 +50,8 @@ def build_report(
 
     log(f"2. controllers, {len(seeds)} seeds")
     results = controllers.run_controllers(seeds, opts.controllers, log=log)
-    text2, checks = controllers.section(results)
+    fresh = controllers.box2d_in_fresh_envs(seeds) if "heuristic" in opts.controllers else None
+    text2, checks = controllers.section(results, fresh)
     log("1. spaces and observations")
     text1, sp = spaces.section(results)
     log("3. dynamics")

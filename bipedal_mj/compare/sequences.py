@@ -62,9 +62,10 @@ def named_sequences(steps: int) -> dict[str, np.ndarray]:
     return seqs
 
 
-# Which sequences the model fit uses and which it is judged on (never both).
+# Which sequences the model fit uses and which it is judged on (never both); "heuristic" is
+# Box2D's closed-loop heuristic walker, on other seeds for the held-out set.
 FIT_SEQUENCES = (
-    "heuristic_replay",
+    "heuristic",
     "pulse_hip_1+",
     "pulse_knee_1-",
     "pulse_hip_2-",
@@ -74,7 +75,7 @@ FIT_SEQUENCES = (
     "random_1",
 )
 HELD_OUT_SEQUENCES = (
-    "heuristic_replay",  # on other seeds than the fit's
+    "heuristic",
     "hold",
     "pulse_hip_1-",
     "pulse_knee_1+",
@@ -83,36 +84,3 @@ HELD_OUT_SEQUENCES = (
     "gait",
     "random_2",
 )
-
-
-def heuristic_replay(seed: int, steps: int) -> np.ndarray:
-    """The actions Box2D's heuristic walker takes on seed ``seed``, to replay open loop.
-
-    Recorded on BipedalWalker-v3 from the aligned start (``reset`` plus one zero step, which is
-    also the heuristic protocol's first action), so they excite exactly the gait regime the
-    closed-loop comparison depends on. Needs Box2D.
-    """
-    import gymnasium as gym
-
-    from bipedal_mj.compare.trajectories import BOX2D_ID, aligned_start
-    from bipedal_mj.heuristic import HeuristicWalker
-
-    env = gym.make(BOX2D_ID)
-    obs = aligned_start(env, seed)
-    policy = HeuristicWalker()
-    actions = np.zeros((steps, 4), dtype=np.float32)
-    for t in range(steps):
-        actions[t] = policy(obs)
-        obs, _, terminated, _, _ = env.step(actions[t])
-        if terminated:  # keep the last action after a fall; the comparison stops there anyway
-            actions[t + 1 :] = actions[t]
-            break
-    env.close()
-    return actions
-
-
-def actions_for(name: str, seed: int, steps: int) -> np.ndarray:
-    """The actions of sequence ``name`` for ``seed`` (only the heuristic replay varies)."""
-    if name == "heuristic_replay":
-        return heuristic_replay(seed, steps)
-    return named_sequences(steps)[name]

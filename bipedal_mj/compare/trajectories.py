@@ -17,7 +17,16 @@ import gymnasium as gym
 import mujoco
 import numpy as np
 
-from bipedal_mj.constants import FPS, SCALE, SPEED_HIP, SPEED_KNEE, VIEWPORT_H, VIEWPORT_W
+from bipedal_mj.constants import (
+    FPS,
+    INIT_X,
+    INIT_Y,
+    SCALE,
+    SPEED_HIP,
+    SPEED_KNEE,
+    VIEWPORT_H,
+    VIEWPORT_W,
+)
 
 BOX2D_ID = "BipedalWalker-v3"
 MUJOCO_ID = "PlanarBiped-v0"
@@ -90,6 +99,34 @@ def _from_obs(obs: np.ndarray, x: float, y: float) -> list[float]:
         o[8],
         o[13],
     ]
+
+
+# Box2D's hull polygon centroid in the hull frame: its linearVelocity is this point's.
+HULL_COM = np.array([-0.020036, -0.005647])
+
+
+def box2d_state(env: gym.Env) -> tuple[np.ndarray, np.ndarray]:
+    """(qpos, qvel) of PlanarBiped's walker coordinates that reproduce Box2D's walker now."""
+    u = env.unwrapped
+    hull = u.hull
+    angle, omega = hull.angle, hull.angularVelocity
+    c, s = np.cos(angle), np.sin(angle)
+    r = np.array([c * HULL_COM[0] - s * HULL_COM[1], s * HULL_COM[0] + c * HULL_COM[1]])
+    v_origin = np.array(hull.linearVelocity) - omega * np.array([-r[1], r[0]])  # v_com - w x r
+    qpos = [hull.position[0] - INIT_X, hull.position[1] - INIT_Y, angle]
+    qvel = [v_origin[0], v_origin[1], omega]
+    qpos += [j.angle for j in u.joints]
+    qvel += [j.speed for j in u.joints]
+    return np.array(qpos), np.array(qvel)
+
+
+def box2d_readings(env: gym.Env) -> np.ndarray:
+    """Box2D's walker as ``BipedPhysics.readings`` reports PlanarBiped's, as one (14,) row:
+    hull x, y, angle, angular velocity, centre-of-mass vx, vy, then joint angles and speeds."""
+    u = env.unwrapped
+    hull = u.hull
+    head = [*hull.position, hull.angle, hull.angularVelocity, *hull.linearVelocity]
+    return np.array(head + [j.angle for j in u.joints] + [j.speed for j in u.joints])
 
 
 def box2d_position(env: gym.Env) -> tuple[float, float]:
