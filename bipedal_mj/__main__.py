@@ -32,6 +32,12 @@ def main(argv: list[str] | None = None) -> int:
         "--learning-steps", type=int, default=50_000, help="PPO steps per run; 0 skips training"
     )
     cmp_.add_argument("--learning-seeds", type=int, default=2, help="PPO seeds per env (2)")
+    cmp_.add_argument(
+        "--heuristic-seeds",
+        type=int,
+        default=100,
+        help="seeds of the heuristic walker's second, larger check (100; 0 skips it)",
+    )
     args = parser.parse_args(argv)
     if args.command == "compare":
         return _compare(parser, args)
@@ -63,6 +69,8 @@ def _compare(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
 
     if args.episodes < 1 or args.learning_steps < 0 or args.learning_seeds < 1:
         parser.error("--episodes and --learning-seeds must be >= 1, --learning-steps >= 0")
+    if args.heuristic_seeds < 0:
+        parser.error("--heuristic-seeds must be >= 0")
     if not box2d_available():
         parser.error(BOX2D_MISSING)
     opts = CompareOptions(
@@ -70,6 +78,7 @@ def _compare(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
         episodes=args.episodes,
         learning_steps=args.learning_steps,
         learning_seeds=args.learning_seeds,
+        heuristic_seeds=args.heuristic_seeds,
     )
     path, summary = build_report(opts)
     print(format_summary(summary))

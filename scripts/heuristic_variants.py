@@ -44,7 +44,8 @@ VARIANTS: dict[str, tuple[dict, dict, dict]] = {
     ),
     "larger margin (0.02)": ({}, {"margin": 0.02}, {}),
     "10 substeps": ({"frame_skip": 10}, {}, {}),
-    "sysid fit (docs/comparison/fit_model.json)": ({}, "fit", {}),
+    # The model file holds the fit to 4 digits; the walk is chaotic enough to tell.
+    "the fit unrounded (docs/comparison/fit_model.json)": ({}, "fit", {}),
 }
 
 
@@ -80,12 +81,12 @@ def main() -> None:
     parser.add_argument("--only", nargs="+", choices=list(VARIANTS), help="variants to run")
     args = parser.parse_args()
     seeds = range(args.seeds)
-    header = f"{'':46s} {'return':>7s} {'fall':>5s} {'dist':>6s} {'speed':>6s} {'stalls':>6s}"
+    header = f"{'':52s} {'return':>7s} {'fall':>5s} {'dist':>6s} {'speed':>6s} {'stalls':>6s}"
     print(header + f" {'stay_on_one_leg':>16s}")
 
     def show(name: str, r: dict) -> None:
         print(
-            f"{name:46s} {r['return']:7.1f} {r['fall']:5.2f} {r['distance']:6.1f} "
+            f"{name:52s} {r['return']:7.1f} {r['fall']:5.2f} {r['distance']:6.1f} "
             f"{r['speed']:6.2f} {r['stalls']:6d} {r['stay_on_one_leg']:16.1f}",
             flush=True,
         )

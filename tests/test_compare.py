@@ -76,6 +76,7 @@ def test_report_is_written_and_names_every_section(tmp_path):
         learning_seeds=1,
         eval_episodes=1,
         speed_steps=200,
+        heuristic_seeds=3,
     )
     path, summary = build_report(opts, log=lambda _: None)
     text = path.read_text()
@@ -86,6 +87,8 @@ def test_report_is_written_and_names_every_section(tmp_path):
         assert (tmp_path / name).stat().st_size > 1000
         assert f"]({name})" in text
     assert "heuristic return" in format_summary(summary)
+    assert "heuristic over 3 seeds" in format_summary(summary)
+    assert "The same check over seeds 0-2" in text
 
 
 def test_cli_rejects_bad_arguments(capsys):

@@ -142,8 +142,8 @@ def run_controllers(
 def box2d_in_fresh_envs(seeds: list[int]) -> list[Episode]:
     """Box2D's heuristic walker over ``seeds``, each episode in a newly made env.
 
-    Box2D's result on a seed depends on what its world simulated before (the order in which it
-    finds and solves contacts), so these differ from the same seeds played one after another.
+    Box2D's result on a seed depends on what its world (which outlives ``reset()``) simulated
+    before, so these differ from the same seeds played one after another.
     """
     episodes = []
     for s in seeds:
@@ -188,10 +188,12 @@ def heuristic_checks(results: ControllerResults) -> list[Check]:
 
 
 def section(
-    results: ControllerResults, box2d_fresh: list[Episode] | None = None
+    results: ControllerResults,
+    box2d_fresh: list[Episode] | None = None,
+    many: ControllerResults | None = None,
 ) -> tuple[str, list[Check]]:
     """Markdown of section 2 and the heuristic checks (``box2d_fresh``: see
-    ``box2d_in_fresh_envs``)."""
+    ``box2d_in_fresh_envs``; ``many``: the heuristic on both envs over more seeds)."""
     rows = []
     for c in CONTROLLERS:
         if (c, ENV_IDS[0]) not in results.episodes:
@@ -277,6 +279,8 @@ def section(
                 f"BipedalWalker-v3: return {ret.fmt(1)}, fall rate {fall:.2f}, distance "
                 f"{dist.fmt(1)} (above: played after the zero and random controllers' episodes).",
             ]
+        if many is not None:
+            text += ["", _checks_table(heuristic_checks(many), many)]
         phases = {e: phase_lengths(results.get("heuristic", e)) for e in ENV_IDS}
         names = sorted(set(phases[ENV_IDS[0]]) | set(phases[ENV_IDS[1]]))
         text += [
@@ -292,3 +296,34 @@ def section(
             ),
         ]
     return "\n".join(text), checks
+
+
+def _checks_table(checks: list[Check], results: ControllerResults) -> str:
+    """The same check over ``results``' (more) seeds, with speed and finished walks beside it."""
+    seeds = results.seeds
+    limit = {e: gym.spec(e).max_episode_steps for e in ENV_IDS}
+    finished = {  # neither fell nor ran out of time
+        e: np.mean([not ep.fallen and ep.length < limit[e] for ep in results.get("heuristic", e)])
+        for e in ENV_IDS
+    }
+    speed = {e: results.spread("heuristic", e, "speed") for e in ENV_IDS}
+    rows = [
+        [
+            ch.what,
+            fmt(ch.box2d.mean, 2),
+            fmt(ch.mujoco.mean, 2),
+            f"[{ch.low:.2f}, {ch.high:.2f}]",
+            "yes" if ch.ok else "**no**",
+        ]
+        for ch in checks
+    ]
+    rows.append(["speed (m/s)", speed[ENV_IDS[0]].fmt(2), speed[ENV_IDS[1]].fmt(2), "", ""])
+    rows.append(["reached the course's end", *(f"{finished[e]:.2f}" for e in ENV_IDS), "", ""])
+    return "\n".join(
+        [
+            f"The same check over seeds {seeds[0]}-{seeds[-1]} ({len(seeds)} episodes per env; "
+            "the fall rate's interval narrows with the count):",
+            "",
+            md_table(["quantity", "Box2D", "MuJoCo", "Box2D spread", "within"], rows),
+        ]
+    )

@@ -33,6 +33,7 @@ class CompareOptions:
     learning_seeds: int = 2
     eval_episodes: int = 10
     speed_steps: int = 3000
+    heuristic_seeds: int = 100  # the heuristic's second, larger check (0: none)
     controllers: tuple[str, ...] = field(default=controllers.CONTROLLERS)
 
 
@@ -50,8 +51,14 @@ def build_report(
 
     log(f"2. controllers, {len(seeds)} seeds")
     results = controllers.run_controllers(seeds, opts.controllers, log=log)
-    fresh = controllers.box2d_in_fresh_envs(seeds) if "heuristic" in opts.controllers else None
-    text2, checks = controllers.section(results, fresh)
+    heuristic = "heuristic" in opts.controllers
+    fresh = controllers.box2d_in_fresh_envs(seeds) if heuristic else None
+    many = None
+    if heuristic and opts.heuristic_seeds:
+        log(f"  heuristic on both over {opts.heuristic_seeds} seeds")
+        many_seeds = list(range(opts.first_seed, opts.first_seed + opts.heuristic_seeds))
+        many = controllers.run_controllers(many_seeds, ("heuristic",), log=lambda _: None)
+    text2, checks = controllers.section(results, fresh, many)
     log("1. spaces and observations")
     text1, sp = spaces.section(results)
     log("3. dynamics")
@@ -67,11 +74,18 @@ def build_report(
     text6 = differences.section(sp, checks, dyn, spd)
 
     summary = _summary(sp, checks, dyn, learn, spd)
+    if many is not None:
+        wide = controllers.heuristic_checks(many)
+        verdict = ", ".join(f"{c.what} {'within' if c.ok else 'OUTSIDE'}" for c in wide)
+        summary.insert(
+            2 + len(checks), [f"heuristic over {len(many.seeds)} seeds", "", "", verdict]
+        )
     body = [
         "# PlanarBiped-v0 (MuJoCo) against BipedalWalker-v3 (Box2D)",
         "",
         f"Written by `python -m bipedal_mj compare --episodes {opts.episodes} "
-        f"--learning-steps {opts.learning_steps} --learning-seeds {opts.learning_seeds}` "
+        f"--learning-steps {opts.learning_steps} --learning-seeds {opts.learning_seeds} "
+        f"--heuristic-seeds {opts.heuristic_seeds}` "
         f"in {time.perf_counter() - start:.0f} s. Every number below comes from this run.",
         "",
         "## Summary",
