@@ -34,6 +34,7 @@ import bipedal_mj  # noqa: F401  (registers PlanarBiped-v0)
 from bipedal_mj.compare.model_fit import (
     KNOBS,
     TransitionResidual,
+    as_written,
     read_model_values,
     record_box2d_runs,
     write_xml,
@@ -104,7 +105,8 @@ def main() -> None:
     opt, _ = sysid.optimize(
         params, fit, optimizer="mujoco", verbose=False, max_iters=args.iters, eps=1e-3
     )
-    fitted = fit.values(opt.as_vector())
+    # Judged as the model file will hold it: the walk is chaotic enough to tell the rounding.
+    fitted = as_written(fit.values(opt.as_vector()))
     after = {"fit": fit.cost(fitted), "held_out": held.cost(fitted)}
     print(f"fitted:    {json.dumps({k: round(v, 5) for k, v in fitted.items()})}")
     print(f"cost after:  fit {after['fit']:.4f}, held-out {after['held_out']:.4f}")

@@ -17,7 +17,6 @@ option fields); nothing is written to the model file.
 from __future__ import annotations
 
 import argparse
-import json
 
 import gymnasium as gym
 import mujoco
@@ -26,7 +25,6 @@ import numpy as np
 import bipedal_mj  # noqa: F401  (registers PlanarBiped-v0)
 from bipedal_mj.compare.common import ENV_IDS
 from bipedal_mj.compare.controllers import phase_lengths, run_episode
-from bipedal_mj.compare.differences import FIT_RESULTS
 from bipedal_mj.compare.model_fit import apply_to_env, read_model_values
 
 ELLIPTIC = int(mujoco.mjtCone.mjCONE_ELLIPTIC)
@@ -44,8 +42,6 @@ VARIANTS: dict[str, tuple[dict, dict, dict]] = {
     ),
     "larger margin (0.02)": ({}, {"margin": 0.02}, {}),
     "10 substeps": ({"frame_skip": 10}, {}, {}),
-    # The model file holds the fit to 4 digits; the walk is chaotic enough to tell.
-    "the fit unrounded (docs/comparison/fit_model.json)": ({}, "fit", {}),
 }
 
 
@@ -63,11 +59,9 @@ def walk(env: gym.Env, seeds: range) -> dict[str, float]:
     }
 
 
-def variant_env(make_kwargs: dict, knobs: dict | str, options: dict) -> gym.Env:
+def variant_env(make_kwargs: dict, knobs: dict, options: dict) -> gym.Env:
     env = gym.make(ENV_IDS[1], **make_kwargs)
     physics = env.unwrapped.physics
-    if knobs == "fit":
-        knobs = json.loads(FIT_RESULTS.read_text())["fitted"]
     if knobs:
         apply_to_env(env, {**read_model_values(physics.model), **knobs})
     for name, value in options.items():

@@ -188,9 +188,8 @@ def _model_fit_text() -> str:
                     for name, c in (("model before the fit", before), ("fitted", fitted))
                 )
                 + f"; Box2D {before['return']['box2d']:.1f} / {before['fall']['box2d']:.2f} / "
-                f"{before['distance']['box2d']:.1f} (the fit's own run: these statistics are "
-                "chaotic, and the model has changed by rounding since, so section 2 has this "
-                "run's). "
+                f"{before['distance']['box2d']:.1f} (the fit's own run of these chaotic "
+                "statistics, Box2D's included; section 2 has this run's). "
                 + (
                     "The fit is in the model."
                     if applied

@@ -273,6 +273,11 @@ def _fmt(v: float) -> str:
     return f"{v:.4g}"
 
 
+def as_written(values: dict[str, float]) -> dict[str, float]:
+    """``values`` rounded as ``write_xml`` writes them: the model a fit really gives."""
+    return {k: float(_fmt(v)) for k, v in values.items()}
+
+
 def write_xml(path: Path, values: dict[str, float]) -> None:
     """Targeted attribute edits of the walker's and the motors' defaults in the model file."""
     text = path.read_text()
