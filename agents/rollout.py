@@ -92,10 +92,9 @@ class RolloutCollector:
         self.obs_raw = np.asarray(obs, np.float32)
         self.normalizer.update(self.obs_raw)
 
-    def start_new_episodes(self) -> None:
-        """Drop the episodes under way and reset the envs (a resume whose env snapshot does not
-        fit the envs); the normalizer keeps its statistics as they are."""
-        obs, _ = self.envs.reset()
+    def start_new_episodes(self, obs: np.ndarray) -> None:
+        """Drop the episodes under way: the envs have just started new ones at ``obs`` (a
+        resume whose env snapshot does not fit the envs). The normalizer is left as it is."""
         self.obs_raw = np.asarray(obs, np.float32)
         self.ep_return[:] = 0.0
         self.ep_length[:] = 0

@@ -43,7 +43,13 @@ from agents.networks import Actor, Critic
 from agents.normalizer import IdentityNormalizer, RunningNormalizer
 from agents.ppo import Batch, explained_variance, ppo_update
 from agents.rollout import Episode, RolloutBuffer, RolloutCollector
-from agents.vecenv import check_spaces, get_env_state, make_vector_env, set_env_state
+from agents.vecenv import (
+    check_spaces,
+    get_env_state,
+    make_vector_env,
+    restart_env_episodes,
+    set_env_state,
+)
 
 EPISODE_FIELDS = [
     "episode",
@@ -253,7 +259,7 @@ def train(
             except EnvStateError as err:
                 # The agent resumes as saved; only the episodes under way are lost.
                 log(f"warning: the envs cannot resume their episodes ({err}); they start anew")
-                collector.start_new_episodes()
+                collector.start_new_episodes(restart_env_episodes(envs, payload["env_state"]))
             else:
                 if not np.array_equal(obs, collector.obs_raw):
                     log(

@@ -190,6 +190,18 @@ def set_env_state(envs: gym.vector.VectorEnv, states: Any) -> np.ndarray:
     return np.stack(envs.call("apply_replay")).astype(np.float32)
 
 
+def restart_env_episodes(envs: gym.vector.VectorEnv, states: Any) -> np.ndarray:
+    """For a snapshot ``set_env_state`` refused: new episodes in every env, numbered on from the
+    snapshot's where the envs keep count (the native env), else a plain reset. Returns the
+    observations."""
+    states = _to_arrays(states)
+    native = envs.unwrapped
+    if isinstance(states, dict) and "native" in states and hasattr(native, "restart_from"):
+        return native.restart_from(states["native"])
+    obs, _ = envs.reset()
+    return np.asarray(obs, np.float32)
+
+
 def _to_tensors(obj: Any) -> Any:
     """numpy arrays inside dicts, lists and tuples as torch tensors (``weights_only`` loads)."""
     import torch

@@ -29,7 +29,9 @@ import bipedal_mj  # noqa: F401  (registers PlanarBiped-v0)
 
 STATE = mujoco.mjtState.mjSTATE_INTEGRATION  # everything mj_step reads, mocap tiles included
 PHYSICS = mujoco.mjtState.mjSTATE_FULLPHYSICS  # what rollout takes as its initial state
-# rollout takes the rest as "controls" applied before every substep: motors and the tiles.
+# rollout takes the rest as "controls" applied before every substep: the tiles (the model has no
+# actuators since its motors became tendons to spun rotors, so CTRL is empty and the walkers here
+# move under gravity and their rotors' initial speeds alone; all steppers get the same).
 CONTROLS = (
     mujoco.mjtState.mjSTATE_CTRL
     | mujoco.mjtState.mjSTATE_MOCAP_POS

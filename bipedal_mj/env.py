@@ -84,8 +84,8 @@ class PlanarBipedEnv(gym.Env):
     | ``fall_penalty`` | ``-100.0`` | reward of the step that falls |
     | ``terrain_roughness`` | ``1.0`` | grass bumpiness; 1 is Box2D's, 0 flat |
     | ``frame_skip`` | ``5`` | MuJoCo steps per control step (50 control steps a second) |
-    | ``contact_flag`` | ``"box2d"`` | ``"box2d"``: Box2D's listener (off when any contact ends) |
-    |  |  | ``"touching"``: 1 exactly while the lower leg touches |
+    | ``contact_flag`` | ``"box2d"`` | ``"box2d"``: Box2D's listener (on within a landing's step, |
+    |  |  | off when any contact ends); ``"touching"``: touched at the step's start |
     | ``width``, ``height`` | ``600``, ``400`` | frame size of ``rgb_array`` |
     | ``draw_lidar`` | ``True`` | draw the lidar rays in frames |
     """

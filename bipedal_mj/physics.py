@@ -70,9 +70,10 @@ class BipedPhysics:
         hardcore: whether to make room for hardcore's obstacles.
         contact_flag: how a lower leg's ground contact flag is kept. ``"box2d"`` copies Box2D's
             contact listener: the flag turns on when the leg starts touching any terrain piece
-            and off when it stops touching any piece, even if it still touches another (so a
-            foot standing across two ground segments can read 0). ``"touching"`` reads 1 exactly
-            while the leg touches the ground.
+            (a landing: at the end of the step it lands in) and off when it stops touching any
+            piece, even if it still touches another (so a foot standing across two ground
+            segments can read 0). ``"touching"`` reads whether the leg touched the ground when
+            the step began.
         nthread: threads stepping the walkers (0: all cores).
     """
 
@@ -98,7 +99,7 @@ class BipedPhysics:
         qpos, qvel = b.bind("qpos"), b.bind("qvel")
         self.qpos, self.qvel = qpos[:, :WALKER_DOFS], qvel[:, :WALKER_DOFS]  # live (n, 7) views
         self._rotor_speeds = qvel[:, self.index.rotor_dofs]  # live (n, 4): the target speeds
-        self._motor_torques = b.expand("tendon_frictionloss")[:, self.index.motor_tendons]
+        self._motor_torque_limits = b.expand("tendon_frictionloss")[:, self.index.motor_tendons]
         self._sensordata = b.bind("sensordata")
         self._time = b.bind("time")
         mocap_pos, mocap_quat = b.bind("mocap_pos"), b.bind("mocap_quat")
@@ -163,7 +164,7 @@ class BipedPhysics:
         """Advance every walker one control step under ``actions``, (n, 4) clipped to [-1, 1]."""
         # Box2D's motor: speed SPEED * sign(a) with torque up to MOTORS_TORQUE * |a|.
         self._rotor_speeds[:] = MOTOR_SPEEDS * np.sign(actions)
-        self._motor_torques[:] = MOTORS_TORQUE * np.abs(actions)
+        self._motor_torque_limits[:] = MOTORS_TORQUE * np.abs(actions)
         self._place_tiles(np.arange(self.n))
         start_time = self._time.copy()
         record = self.batch.rollout(self.frame_skip, record=("sensordata", _TIME), out=self._record)
@@ -215,9 +216,10 @@ class BipedPhysics:
         # contact heads Box2D's contact list), so the end wins.
         flags = np.where(ended, False, np.where(began, True, self.leg_contacts))
         # Then its continuous collision stops a foot that would pass into the ground and begins
-        # that contact at the time of impact: a foot landing at walking speed (centimetres per
-        # substep) reads 1 at the end of the step it lands in, not one step later. So does any
-        # contact that appears during the step here.
+        # that contact at the time of impact, so a foot landing at walking speed (centimetres
+        # per substep) reads 1 at the end of the step it lands in. Here: any contact found at
+        # the start of a later substep of the step; one that appears only in the last substep
+        # reads 1 a step late, as the step's end state is not sensed.
         n, substeps, width = sensors.shape
         later = self._leg_touching(sensors[:, 1:].reshape(n * (substeps - 1), width))
         landed = later.reshape(n, substeps - 1, *touching.shape[1:]).any(axis=1) & ~touching
@@ -246,8 +248,9 @@ class BipedPhysics:
     def set_state(self, state: dict) -> None:
         """Restore a ``get_state`` snapshot taken from walkers of the same number and model.
 
-        Raises ``ValueError`` (and changes nothing) for a snapshot of another model or number of
-        walkers, such as one saved before the model file changed.
+        Raises ``ValueError`` (and changes nothing) for a snapshot whose fields do not have these
+        walkers' shapes, such as one saved before the model file gained or lost a degree of
+        freedom; it cannot tell a snapshot of the same layout with other parameters.
         """
         b = self.batch
         want = {f: b.expand(f).shape for f in _PER_WALKER_FIELDS}

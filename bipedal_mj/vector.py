@@ -104,6 +104,20 @@ class PlanarBipedVectorEnv(VectorEnv):
         self._elapsed, self._episodes = state["elapsed"].copy(), state["episodes"].copy()
         self._needs_reset = state["needs_reset"]
 
+    def restart_from(self, state: dict) -> np.ndarray:
+        """Take a ``get_state`` snapshot's generators and episode counts, but start every env on
+        its next episode: for a snapshot whose walkers no longer fit (the model changed), so
+        the episode seeds go on from where the snapshot's run was. Returns the observations."""
+        if len(state["rngs"]) != self.num_envs:
+            raise ValueError(f"snapshot has {len(state['rngs'])} envs, this has {self.num_envs}")
+        self._rngs = [seeding.np_random()[0] for _ in range(self.num_envs)]
+        for rng, rng_state in zip(self._rngs, state["rngs"], strict=True):
+            rng.bit_generator.state = rng_state
+        self._episodes = state["episodes"].copy()
+        obs, _ = self._start_episodes(self._all)
+        self._needs_reset = False
+        return obs.copy()
+
     def _start_episodes(self, ids: np.ndarray, push: float | None = None):
         """Reset envs ``ids`` onto new courses from their generators (or episode seeds)."""
         if self._episode_seed is not None:

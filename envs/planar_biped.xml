@@ -17,8 +17,9 @@
 <mujoco model="planar_biped">
   <compiler angle="radian" autolimits="true"/>
 
-  <!-- 50 control steps a second; the env sets timestep = 0.02 / frame_skip. Nothing in the
-       model depends on velocity outside the constraint solver, so plain Euler is exact enough. -->
+  <!-- 50 control steps a second; the env sets timestep = 0.02 / frame_skip. The only force
+       that depends on velocity outside the constraint solver is the joints' small damping,
+       which Euler integrates implicitly. -->
   <option timestep="0.004" gravity="0 0 -10" integrator="Euler" cone="pyramidal"/>
 
   <visual>

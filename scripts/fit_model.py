@@ -43,7 +43,7 @@ from bipedal_mj.compare.sequences import FIT_SEQUENCES, HELD_OUT_SEQUENCES
 from bipedal_mj.model import model_path
 
 
-def heuristic_checks(values: dict[str, float] | None, seeds: range = range(20)) -> dict:
+def closed_loop_checks(values: dict[str, float] | None, seeds: range = range(20)) -> dict:
     """The report's heuristic checks with the knobs at ``values`` (None: the model as it is)."""
     import gymnasium as gym
 
@@ -120,7 +120,7 @@ def main() -> None:
         "fitted": fitted,
         "cost_before": before,
         "cost_after": after,
-        "heuristic": {"before": heuristic_checks(None), "fitted": heuristic_checks(fitted)},
+        "heuristic": {"before": closed_loop_checks(None), "fitted": closed_loop_checks(fitted)},
     }
     out = Path(args.json)
     out.parent.mkdir(parents=True, exist_ok=True)

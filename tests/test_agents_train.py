@@ -152,6 +152,10 @@ def test_resume_after_a_model_change_keeps_the_agent_and_restarts_the_episodes(t
     resumed = load_checkpoint(run)
     assert resumed["counters"]["global_step"] == 4096
     assert resumed["normalizer"]["count"] == payload["normalizer"]["count"] + 2048
+    # The episodes go on from the snapshot's count (their seeds with them), not from 0.
+    before = payload["env_state"]["native"]["episodes"]
+    after = resumed["env_state"]["native"]["episodes"]
+    assert (after >= before + 1).all()
 
 
 def test_anneal_lr_decays_every_learning_rate_linearly(tmp_path):

@@ -101,6 +101,21 @@ def test_episode_seeds_make_episodes_independent_of_history():
     assert np.array_equal(obs_a[1], expected)
 
 
+def test_restart_from_a_snapshot_numbers_the_new_episodes_on():
+    def seed_of(slot: int, episode: int) -> int:
+        return 1000 * episode + slot
+
+    envs = native(2).unwrapped
+    envs.seed_every_episode(seed_of)
+    envs.reset(seed=0)
+    snapshot = envs.get_state()
+    snapshot["episodes"] = np.array([3, 5])  # as if it had run a while
+    obs = envs.restart_from(snapshot)
+    assert list(envs.get_state()["episodes"]) == [4, 6]
+    expected, _ = gym.make("PlanarBiped-v0").reset(seed=seed_of(1, 5))
+    assert np.array_equal(obs[1], expected)
+
+
 @pytest.mark.parametrize(
     "bad, message",
     [(np.full((2, 4), np.nan), "finite"), (np.zeros((3, 4)), "shape"), (np.zeros(4), "shape")],

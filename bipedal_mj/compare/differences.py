@@ -124,8 +124,7 @@ def section(spaces: dict, checks: list[Check], dynamics: dict, speed: dict) -> s
             "section 2's speed column and gait-phase table",
             "The heuristic tips forward over its stance foot more slowly on MuJoCo (longer "
             "stay_on_one_leg phases): where a landing foot comes to rest decides how far the "
-            "hull is ahead of it, and the contact row above is where the two differ. From the "
-            "same settled stance (no landing) the two walkers tip alike.",
+            "hull is ahead of it, and the contact row above is where the two differ.",
         ]
     )
     if speed:

@@ -156,10 +156,15 @@ def _one_step_table(errors: dict[str, tuple[float, float]]) -> str:
     return md_table(["quantity", "one-step error (RMS)", "Box2D's change (RMS)", "ratio"], rows)
 
 
+ONE_STEP_RUN = 400  # control steps of Box2D's heuristic walk per seed, for the one-step table
+
+
 def section(seeds: list[int], steps: int, out_dir: Path) -> tuple[str, dict]:
     """Markdown of section 3 (with charts written to ``out_dir``) and its numbers."""
     results = run_sequences(seeds, steps)
-    one_step = one_step_errors(seeds)
+    # The next seeds: scripts/fit_model.py fits on the first ones and holds these out.
+    held_out = [s + len(seeds) for s in seeds]
+    one_step = one_step_errors(held_out, ONE_STEP_RUN)
     files = plot(results, out_dir)
     rows, partings = [], {}
     for r in results:
@@ -199,8 +204,9 @@ def section(seeds: list[int], steps: int, out_dir: Path) -> tuple[str, dict]:
             "",
             "Whole trajectories part because both walkers are chaotic, so the model is judged "
             "(and fitted, `scripts/fit_model.py`) step by step instead: at every state of Box2D's "
-            f"heuristic walk (seeds {seeds[0]}-{seeds[-1]}, up to 400 steps), PlanarBiped-v0 is "
-            "put into that state and plays Box2D's next action. Error of its next state against "
+            f"heuristic walk (seeds {held_out[0]}-{held_out[-1]}, which the fit holds out; up to "
+            f"{ONE_STEP_RUN} steps), PlanarBiped-v0 is put into that state and plays Box2D's next "
+            "action. Error of its next state against "
             "Box2D's (units: m, rad, m/s, rad/s; x, y = hull origin, vx, vy = centre of mass), "
             "beside how much Box2D's state itself changed in that step:",
             "",

@@ -73,13 +73,7 @@ def build_report(
     text5, spd = speed.section(opts.speed_steps)
     text6 = differences.section(sp, checks, dyn, spd)
 
-    summary = _summary(sp, checks, dyn, learn, spd)
-    if many is not None:
-        wide = controllers.heuristic_checks(many)
-        verdict = ", ".join(f"{c.what} {'within' if c.ok else 'OUTSIDE'}" for c in wide)
-        summary.insert(
-            2 + len(checks), [f"heuristic over {len(many.seeds)} seeds", "", "", verdict]
-        )
+    summary = _summary(sp, checks, dyn, learn, spd, many)
     body = [
         "# PlanarBiped-v0 (MuJoCo) against BipedalWalker-v3 (Box2D)",
         "",
@@ -99,7 +93,14 @@ def build_report(
     return path, summary
 
 
-def _summary(sp: dict, checks: list, dyn: dict, learn: dict, spd: dict) -> list[list[str]]:
+def _summary(
+    sp: dict,
+    checks: list,
+    dyn: dict,
+    learn: dict,
+    spd: dict,
+    many: controllers.ControllerResults | None = None,
+) -> list[list[str]]:
     rows = [
         ["declared spaces", "", "", "identical" if sp["identical"] else "DIFFER"],
         [
@@ -118,6 +119,10 @@ def _summary(sp: dict, checks: list, dyn: dict, learn: dict, spd: dict) -> list[
                 "within Box2D's spread" if ch.ok else "OUTSIDE Box2D's spread",
             ]
         )
+    if many is not None:
+        wide = controllers.heuristic_checks(many)
+        verdict = ", ".join(f"{c.what} {'within' if c.ok else 'OUTSIDE'}" for c in wide)
+        rows.append([f"heuristic over {len(many.seeds)} seeds", "", "", verdict])
     parts = dyn["partings"]
     late = [k for k, (step, _) in parts.items() if step is None or step > dynamics.ONE_SECOND]
     rows.append(
