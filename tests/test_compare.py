@@ -114,7 +114,12 @@ def test_aligned_trajectories_start_in_the_same_state():
 def test_box2d_state_put_into_planar_biped_reads_back_the_same():
     import gymnasium as gym
 
-    from bipedal_mj.compare.trajectories import aligned_start, box2d_readings, box2d_state
+    from bipedal_mj.compare.trajectories import (
+        aligned_start,
+        box2d_readings,
+        box2d_state,
+        mujoco_readings,
+    )
 
     box2d, ours = gym.make("BipedalWalker-v3"), gym.make("PlanarBiped-v0")
     aligned_start(box2d, 5)
@@ -123,10 +128,7 @@ def test_box2d_state_put_into_planar_biped_reads_back_the_same():
     ours.reset(seed=5)
     physics = ours.unwrapped.physics
     physics.qpos[0], physics.qvel[0] = box2d_state(box2d)
-    r = physics.readings()
-    got = np.concatenate([[r.x[0], r.y[0], r.angle[0], r.angular_velocity[0], r.vx[0], r.vy[0]],
-                          r.joint_angles[0], r.joint_speeds[0]])  # fmt: skip
-    np.testing.assert_allclose(got, box2d_readings(box2d), atol=1e-5)
+    np.testing.assert_allclose(mujoco_readings(physics), box2d_readings(box2d), atol=1e-5)
 
 
 def test_transition_residual_prefers_the_model_to_a_wrong_one():

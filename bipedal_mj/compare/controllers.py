@@ -16,7 +16,7 @@ import numpy as np
 
 from bipedal_mj.compare.common import ENV_IDS, SHORT, Spread, fmt, md_table
 from bipedal_mj.compare.trajectories import BOX2D_ID
-from bipedal_mj.constants import FPS
+from bipedal_mj.constants import FPS, INIT_X, TERRAIN_END_X
 from bipedal_mj.heuristic import HeuristicWalker
 
 CONTROLLERS = ("zero", "random", "heuristic")
@@ -301,9 +301,10 @@ def section(
 def _checks_table(checks: list[Check], results: ControllerResults) -> str:
     """The same check over ``results``' (more) seeds, with speed and finished walks beside it."""
     seeds = results.seeds
-    limit = {e: gym.spec(e).max_episode_steps for e in ENV_IDS}
-    finished = {  # neither fell nor ran out of time
-        e: np.mean([not ep.fallen and ep.length < limit[e] for ep in results.get("heuristic", e)])
+    # The course ends TERRAIN_END_X - INIT_X ahead of the start (a hull 1 short still counts).
+    end = TERRAIN_END_X - INIT_X - 1.0
+    finished = {
+        e: np.mean([not ep.fallen and ep.distance > end for ep in results.get("heuristic", e)])
         for e in ENV_IDS
     }
     speed = {e: results.spread("heuristic", e, "speed") for e in ENV_IDS}

@@ -29,17 +29,19 @@ from bipedal_mj.compare.sequences import named_sequences
 from bipedal_mj.compare.trajectories import (
     BOX2D_ID,
     MUJOCO_ID,
+    STATE_NAMES,
     aligned_start,
     box2d_readings,
     box2d_state,
+    mujoco_readings,
 )
 from bipedal_mj.model import model_path
 
 # Ids only: every model built from planar_biped.xml numbers the walker's parts alike.
 _NAMES_MODEL = mujoco.MjModel.from_xml_path(str(model_path()))
 
-# The state compared, in Box2D's frames (see ``box2d_readings``), with the scale that makes one
-# unit of residual (a "typical" one-step error).
+# The state compared (``STATE_NAMES``), with the scale that makes one unit of residual (a
+# "typical" one-step error).
 STATE_SCALES = {
     "x": 0.01,
     "y": 0.01,
@@ -56,6 +58,7 @@ STATE_SCALES = {
     "hip_2_speed": 0.5,
     "knee_2_speed": 0.5,
 }
+assert tuple(STATE_SCALES) == STATE_NAMES
 _SCALES = np.array(list(STATE_SCALES.values()))
 WALKER_GEOMS = ("hull", "upper_leg_1", "lower_leg_1", "upper_leg_2", "lower_leg_2")
 JOINTS = ("hip_1", "knee_1", "hip_2", "knee_2")
@@ -166,7 +169,7 @@ class Box2DRun:
     """Box2D's walker playing one sequence from the aligned start of ``seed``.
 
     ``qpos``, ``qvel`` (steps + 1, 7) are its states in PlanarBiped's coordinates
-    (``box2d_state``), ``readings`` (steps + 1, 14) the same states in Box2D's frames, and
+    (``box2d_state``), ``readings`` (steps + 1, 14) the same states as ``box2d_readings`` rows, and
     ``actions`` (steps, 4) what it played; the run stops early where Box2D's episode ended.
     """
 
@@ -235,7 +238,7 @@ class TransitionResidual:
                 window = []
                 for k in range(start, start + self.horizon):
                     env.step(run.actions[k].astype(np.float32))
-                    window.append(_readings_row(physics) - run.readings[k + 1])
+                    window.append(mujoco_readings(physics) - run.readings[k + 1])
                 out.append(window)
         self.evaluations += 1
         err = np.array(out) / _SCALES
@@ -258,12 +261,6 @@ class TransitionResidual:
     def cost(self, values: dict[str, float]) -> float:
         r = self.of_values(values)
         return float(r @ r)
-
-
-def _readings_row(physics) -> np.ndarray:
-    r = physics.readings([0])
-    head = [r.x[0], r.y[0], r.angle[0], r.angular_velocity[0], r.vx[0], r.vy[0]]
-    return np.concatenate([head, r.joint_angles[0], r.joint_speeds[0]])
 
 
 # -- the model file ----------------------------------------------------------------------------

@@ -120,13 +120,32 @@ def box2d_state(env: gym.Env) -> tuple[np.ndarray, np.ndarray]:
     return np.array(qpos), np.array(qvel)
 
 
+# The order of a readings row, in Box2D's frames (x, y = hull origin; vx, vy = centre of mass).
+STATE_NAMES = (
+    "x",
+    "y",
+    "angle",
+    "angular_velocity",
+    "vx",
+    "vy",
+    *(f"{j}_angle" for j in ("hip_1", "knee_1", "hip_2", "knee_2")),
+    *(f"{j}_speed" for j in ("hip_1", "knee_1", "hip_2", "knee_2")),
+)
+
+
 def box2d_readings(env: gym.Env) -> np.ndarray:
-    """Box2D's walker as ``BipedPhysics.readings`` reports PlanarBiped's, as one (14,) row:
-    hull x, y, angle, angular velocity, centre-of-mass vx, vy, then joint angles and speeds."""
+    """Box2D's walker now, as one (14,) row in ``STATE_NAMES`` order."""
     u = env.unwrapped
     hull = u.hull
     head = [*hull.position, hull.angle, hull.angularVelocity, *hull.linearVelocity]
     return np.array(head + [j.angle for j in u.joints] + [j.speed for j in u.joints])
+
+
+def mujoco_readings(physics, walker: int = 0) -> np.ndarray:
+    """A ``BipedPhysics`` walker now, as one (14,) row in ``STATE_NAMES`` order."""
+    r = physics.readings([walker])
+    head = [r.x[0], r.y[0], r.angle[0], r.angular_velocity[0], r.vx[0], r.vy[0]]
+    return np.concatenate([head, r.joint_angles[0], r.joint_speeds[0]])
 
 
 def box2d_position(env: gym.Env) -> tuple[float, float]:
