@@ -95,28 +95,32 @@ class PlanarBipedVectorEnv(VectorEnv):
         }
 
     def set_state(self, state: dict) -> None:
-        if len(state["rngs"]) != self.num_envs:
-            raise ValueError(f"snapshot has {len(state['rngs'])} envs, this has {self.num_envs}")
+        self._check_envs(state)
         self.task.set_state(state["task"])
-        self._rngs = [seeding.np_random()[0] for _ in range(self.num_envs)]
-        for rng, rng_state in zip(self._rngs, state["rngs"], strict=True):
-            rng.bit_generator.state = rng_state
-        self._elapsed, self._episodes = state["elapsed"].copy(), state["episodes"].copy()
+        self._restore_episode_counts(state)
+        self._elapsed = state["elapsed"].copy()
         self._needs_reset = state["needs_reset"]
 
     def restart_from(self, state: dict) -> np.ndarray:
         """Take a ``get_state`` snapshot's generators and episode counts, but start every env on
         its next episode: for a snapshot whose walkers no longer fit (the model changed), so
         the episode seeds go on from where the snapshot's run was. Returns the observations."""
+        self._check_envs(state)
+        self._restore_episode_counts(state)
+        obs, _ = self._start_episodes(self._all)
+        self._needs_reset = False
+        return obs.copy()
+
+    def _check_envs(self, state: dict) -> None:
         if len(state["rngs"]) != self.num_envs:
             raise ValueError(f"snapshot has {len(state['rngs'])} envs, this has {self.num_envs}")
+
+    def _restore_episode_counts(self, state: dict) -> None:
+        """The snapshot's per-env generators and episode counts."""
         self._rngs = [seeding.np_random()[0] for _ in range(self.num_envs)]
         for rng, rng_state in zip(self._rngs, state["rngs"], strict=True):
             rng.bit_generator.state = rng_state
         self._episodes = state["episodes"].copy()
-        obs, _ = self._start_episodes(self._all)
-        self._needs_reset = False
-        return obs.copy()
 
     def _start_episodes(self, ids: np.ndarray, push: float | None = None):
         """Reset envs ``ids`` onto new courses from their generators (or episode seeds)."""

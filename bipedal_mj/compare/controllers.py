@@ -241,19 +241,7 @@ def section(
             "distance: Box2D's mean ± one episode standard deviation; fall rate: Box2D's rate ± "
             "its 95% binomial interval for this many episodes.)",
             "",
-            md_table(
-                ["quantity", "Box2D", "MuJoCo", "Box2D spread", "within"],
-                [
-                    [
-                        ch.what,
-                        fmt(ch.box2d.mean, 2),
-                        fmt(ch.mujoco.mean, 2),
-                        f"[{ch.low:.2f}, {ch.high:.2f}]",
-                        "yes" if ch.ok else "**no**",
-                    ]
-                    for ch in checks
-                ],
-            ),
+            md_table(CHECK_HEADER, _check_rows(checks)),
             "",
             "Per seed (return Box2D / MuJoCo): "
             + ", ".join(
@@ -298,6 +286,22 @@ def section(
     return "\n".join(text), checks
 
 
+CHECK_HEADER = ["quantity", "Box2D", "MuJoCo", "Box2D spread", "within"]
+
+
+def _check_rows(checks: list[Check]) -> list[list[str]]:
+    return [
+        [
+            ch.what,
+            fmt(ch.box2d.mean, 2),
+            fmt(ch.mujoco.mean, 2),
+            f"[{ch.low:.2f}, {ch.high:.2f}]",
+            "yes" if ch.ok else "**no**",
+        ]
+        for ch in checks
+    ]
+
+
 def _checks_table(checks: list[Check], results: ControllerResults) -> str:
     """The same check over ``results``' (more) seeds, with speed and finished walks beside it."""
     seeds = results.seeds
@@ -308,16 +312,7 @@ def _checks_table(checks: list[Check], results: ControllerResults) -> str:
         for e in ENV_IDS
     }
     speed = {e: results.spread("heuristic", e, "speed") for e in ENV_IDS}
-    rows = [
-        [
-            ch.what,
-            fmt(ch.box2d.mean, 2),
-            fmt(ch.mujoco.mean, 2),
-            f"[{ch.low:.2f}, {ch.high:.2f}]",
-            "yes" if ch.ok else "**no**",
-        ]
-        for ch in checks
-    ]
+    rows = _check_rows(checks)
     rows.append(["speed (m/s)", speed[ENV_IDS[0]].fmt(2), speed[ENV_IDS[1]].fmt(2), "", ""])
     rows.append(["reached the course's end", *(f"{finished[e]:.2f}" for e in ENV_IDS), "", ""])
     return "\n".join(
@@ -325,6 +320,6 @@ def _checks_table(checks: list[Check], results: ControllerResults) -> str:
             f"The same check over seeds {seeds[0]}-{seeds[-1]} ({len(seeds)} episodes per env; "
             "the fall rate's interval narrows with the count):",
             "",
-            md_table(["quantity", "Box2D", "MuJoCo", "Box2D spread", "within"], rows),
+            md_table(CHECK_HEADER, rows),
         ]
     )
