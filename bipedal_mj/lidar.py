@@ -56,23 +56,40 @@ class Lidar:
         vy = self._ground_y.ravel()[vertex + (np.asarray(ids) * n_vertices)[:, None]]
         ax, ay, bx, by = vx[:, :-1], vy[:, :-1], vx[:, 1:], vy[:, 1:]
         if self._has_boxes[ids].any():
-            bax, bay, bbx, bby = self._box_edges(x, ids)
+            bax, bay, bbx, bby = self._box_edges(x, y, ids)
             ax, ay = np.concatenate([ax, bax], 1), np.concatenate([ay, bay], 1)
             bx, by = np.concatenate([bx, bbx], 1), np.concatenate([by, bby], 1)
         return _closest_hit(x, y, ax, ay, bx, by)
 
-    def _box_edges(self, x: np.ndarray, ids: np.ndarray):
+    def _box_edges(self, x: np.ndarray, y: np.ndarray, ids: np.ndarray):
         """The 4 edges of each walker's obstacle boxes within reach, padded to a fixed count."""
         edges = np.full((len(ids), 4 * _MAX_BOXES, 4), np.nan)  # NaN edges never hit
-        for row, (i, xi) in enumerate(zip(ids, x, strict=True)):
+        for row, (i, xi, yi) in enumerate(zip(ids, x, y, strict=True)):
             first = np.searchsorted(self._box_x_max[i], xi)
             near = self._boxes[i][first:]
-            near = near[near[:, 0] <= xi + LIDAR_RANGE][:_MAX_BOXES]
+            near = near[near[:, 0] <= xi + LIDAR_RANGE]
+            # Box2D's polygon ray cast misses a polygon whose inside the ray starts from.
             x0, y0, x1, y1 = near.T
-            corners = np.stack([[x0, y0, x1, y0], [x1, y0, x1, y1], [x1, y1, x0, y1],
-                                [x0, y1, x0, y0]], axis=1)  # fmt: skip
-            edges[row, : 4 * len(near)] = corners.transpose(2, 0, 1).reshape(-1, 4)
+            near = near[~((x0 < xi) & (xi < x1) & (y0 < yi) & (yi < y1))][:_MAX_BOXES]
+            edges[row, : 4 * len(near)] = box_edges(near).reshape(-1, 4)
         return edges[..., 0], edges[..., 1], edges[..., 2], edges[..., 3]
+
+
+def box_edges(boxes: np.ndarray) -> np.ndarray:
+    """The 4 edges of each (x_min, y_min, x_max, y_max) box, (n, 4, 4) as (ax, ay, bx, by).
+
+    Counter-clockwise from the bottom left corner, as Box2D's fixtures list their vertices.
+    """
+    x0, y0, x1, y1 = boxes.T
+    return np.stack(
+        [
+            np.stack([x0, y0, x1, y0], axis=-1),  # bottom
+            np.stack([x1, y0, x1, y1], axis=-1),  # right
+            np.stack([x1, y1, x0, y1], axis=-1),  # top
+            np.stack([x0, y1, x0, y0], axis=-1),  # left
+        ],
+        axis=1,
+    )
 
 
 def _closest_hit(x, y, ax, ay, bx, by) -> np.ndarray:

@@ -4,7 +4,7 @@ The ground is a window of ``n_tiles`` mocap bodies, each one box, that ``bipedal
 slides along the course under the walker. Static world geoms cannot be moved after compiling
 (MuJoCo's collision tree keeps their old place), and one body per segment of the whole course
 made a step 4x dearer than the window does, so the model never holds more ground than the walker
-can touch or its lidar can see.
+can touch (the lidar needs no geoms).
 """
 
 from __future__ import annotations

@@ -11,8 +11,9 @@
   depend on it.
 
   The terrain is not in this file: bipedal_mj.model adds a window of mocap "tiles" (class
-  "terrain"), boxes that the env moves under the walker as it walks, so that collision and lidar
-  only ever see the ground segments near it.
+  "terrain"), boxes that the env moves under the walker as it walks, so that collision only ever
+  sees the ground segments near it. The lidar casts against the whole course in numpy
+  (bipedal_mj/lidar.py) and needs no geoms.
 -->
 <mujoco model="planar_biped">
   <compiler angle="radian" autolimits="true"/>

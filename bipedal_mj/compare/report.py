@@ -7,7 +7,15 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from bipedal_mj.compare import controllers, differences, dynamics, learning, spaces, speed
+from bipedal_mj.compare import (
+    controllers,
+    differences,
+    dynamics,
+    learning,
+    lidar,
+    spaces,
+    speed,
+)
 from bipedal_mj.compare.common import BOX2D_MISSING, box2d_available, md_table
 
 SECTIONS = (
@@ -61,6 +69,8 @@ def build_report(
     text2, checks = controllers.section(results, fresh, many)
     log("1. spaces and observations")
     text1, sp = spaces.section(results)
+    lidar_text, lidar_checks = lidar.section(list(range(opts.first_seed, opts.first_seed + 8)))
+    text1 += "\n\n" + lidar_text
     log("3. dynamics")
     dyn_seeds = list(range(opts.first_seed, opts.first_seed + opts.dynamics_seeds))
     text3, dyn = dynamics.section(dyn_seeds, opts.dynamics_steps, out)
@@ -73,7 +83,7 @@ def build_report(
     text5, spd = speed.section(opts.speed_steps)
     text6 = differences.section(sp, checks, dyn, spd)
 
-    summary = _summary(sp, checks, dyn, learn, spd, many)
+    summary = _summary(sp, checks, dyn, learn, spd, many, lidar_checks)
     body = [
         "# PlanarBiped-v0 (MuJoCo) against BipedalWalker-v3 (Box2D)",
         "",
@@ -100,6 +110,7 @@ def _summary(
     learn: dict,
     spd: dict,
     many: controllers.ControllerResults | None = None,
+    lidar_checks: tuple[lidar.LidarAgreement, ...] | list[lidar.LidarAgreement] = (),
 ) -> list[list[str]]:
     rows = [
         ["declared spaces", "", "", "identical" if sp["identical"] else "DIFFER"],
@@ -110,6 +121,10 @@ def _summary(
             f"{sum(sp['agree'])} / {len(sp['agree'])}",
         ],
     ]
+    for c in lidar_checks:
+        course = "hardcore" if c.hardcore else "normal"
+        within = f"{c.within} / {c.positions} points within {lidar.TOLERANCE:g}"
+        rows.append([f"lidar against Box2D's RayCast, {course} courses", "", "", within])
     for ch in checks:
         rows.append(
             [
