@@ -3,17 +3,19 @@
 Every configuration steps the same uniform random actions and resets finished episodes, so
 resets are part of the cost:
 
-- BipedalWalker-v3: single env, Gymnasium's sync and async vector envs;
+- BipedalWalker-v3: single env, Gymnasium's sync and async vector envs, and envpool's C++ port
+  of it batched on the same threads as ours (skipped, with the reason, where envpool is missing);
 - PlanarBiped-v0: single env, Gymnasium's sync vector env, the native vector env
   (``gymnasium.make_vec``'s default for it; one and two stepping threads);
-- the floor: the native vector env's MuJoCo substeps alone, in C: the time its own
-  ``mujoco.batch`` rollout calls took during the same run, so the same steps of the same
-  walkers (the resets' ``forward`` calls are not counted).
+- the floor: an env's MuJoCo substeps alone, in C: the time its own ``mujoco.batch`` rollout
+  calls took during the same run, so the same steps of the same walkers (the resets'
+  ``forward`` calls are not counted); for the single env and the native vector env.
 
     python benchmarks/env_speed.py [--sizes 1 8 32 128] [--steps 4000] [--no-async] [--chart PNG]
 
-The last lines are the ratios: single env against Box2D's (target >= 2), the native vector
-env against Box2D's single env (target >= 5) and against the floor (target <= 1.5).
+The last lines are the ratios: single env against Box2D's (target >= 1.5) and against its
+floor (target <= 1.5); the native vector env against envpool at the same N and threads
+(target >= 1.4), against Box2D's single env, and against its floor (target <= 1.3).
 """
 
 from __future__ import annotations
@@ -32,9 +34,26 @@ SAME_STEP = {"autoreset_mode": gym.vector.AutoresetMode.SAME_STEP}
 NATIVE = "vector_entry_point"
 
 
-def single_env(env_id: str, steps: int) -> float:
+def timed_rollouts(env) -> list[float]:
+    """Make ``env``'s batch add the seconds of each rollout call to the returned list's item."""
+    batch = env.unwrapped.physics.batch
+    rollout, in_c = batch.rollout, [0.0]
+
+    def timed_rollout(*args, **kw):
+        start = time.perf_counter()
+        out = rollout(*args, **kw)
+        in_c[0] += time.perf_counter() - start
+        return out
+
+    batch.rollout = timed_rollout
+    return in_c
+
+
+def single_env(env_id: str, steps: int) -> tuple[float, float]:
+    """Env steps per second, and for PlanarBiped-v0 also the rate of its C calls alone."""
     env = gym.make(env_id)
     env.reset(seed=0)
+    in_c = timed_rollouts(env) if env_id.startswith("PlanarBiped") else [0.0]
     actions = np.random.default_rng(0).uniform(-1, 1, (steps, 4)).astype(np.float32)
     start = time.perf_counter()
     for action in actions:
@@ -43,7 +62,26 @@ def single_env(env_id: str, steps: int) -> float:
             env.reset()
     elapsed = time.perf_counter() - start
     env.close()
-    return steps / elapsed
+    return steps / elapsed, (steps / in_c[0] if in_c[0] else float("nan"))
+
+
+def envpool_env(n: int, threads: int, steps: int) -> float | str:
+    """envpool's BipedalWalker-v3 (Box2D in C++), N envs on ``threads`` threads, stepped in
+    lockstep as ours; or why it cannot run here."""
+    try:
+        import envpool
+    except ImportError:
+        return 'envpool is not installed (pip install -e ".[bench]")'
+    envs = envpool.make_gymnasium("BipedalWalker-v3", num_envs=n, num_threads=threads, seed=0)
+    envs.reset()
+    actions = np.random.default_rng(0).uniform(-1, 1, (max(steps // n, 5), n, 4))
+    actions = actions.astype(np.float32)
+    start = time.perf_counter()
+    for action in actions:
+        envs.step(action)  # envpool resets finished envs on their next step
+    elapsed = time.perf_counter() - start
+    envs.close()
+    return actions.shape[0] * n / elapsed
 
 
 def vector_env(env_id: str, n: int, mode: str, kwargs: dict, steps: int) -> tuple[float, float]:
@@ -51,18 +89,7 @@ def vector_env(env_id: str, n: int, mode: str, kwargs: dict, steps: int) -> tupl
     envs = gym.make_vec(env_id, num_envs=n, vectorization_mode=mode, **kwargs)
     envs.reset(seed=0)
     n = envs.num_envs
-    in_c = [0.0]
-    if mode == NATIVE:
-        batch = envs.unwrapped.physics.batch
-        rollout = batch.rollout
-
-        def timed_rollout(*args, **kw):
-            start = time.perf_counter()
-            out = rollout(*args, **kw)
-            in_c[0] += time.perf_counter() - start
-            return out
-
-        batch.rollout = timed_rollout
+    in_c = timed_rollouts(envs) if mode == NATIVE else [0.0]
     actions = np.random.default_rng(0).uniform(-1, 1, (max(steps // n, 5), n, 4))
     actions = actions.astype(np.float32)
     start = time.perf_counter()
@@ -109,10 +136,11 @@ def main() -> None:
     print(f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, ", end="")
     print(f"{args.steps} random-action env steps per measurement; env steps per second:")
     row = "{:34s} {:>10.0f}"
-    box2d = single_env("BipedalWalker-v3", args.steps)
-    ours = single_env("PlanarBiped-v0", args.steps)
+    box2d, _ = single_env("BipedalWalker-v3", args.steps)
+    ours, single_floor = single_env("PlanarBiped-v0", args.steps)
     print(row.format("BipedalWalker-v3 single", box2d))
     print(row.format("PlanarBiped-v0 single", ours))
+    print(row.format("  MuJoCo floor, single", single_floor))
     configs = [  # label, env id, vectorization mode, make_vec keyword arguments
         ("BipedalWalker-v3 sync", "BipedalWalker-v3", "sync", {}),
         ("BipedalWalker-v3 async", "BipedalWalker-v3", "async", {}),
@@ -120,9 +148,17 @@ def main() -> None:
         ("PlanarBiped-v0 native, 1 thread", "PlanarBiped-v0", NATIVE, {"nthread": 1}),
         ("PlanarBiped-v0 native, 2 threads", "PlanarBiped-v0", NATIVE, {"nthread": 2}),
     ]  # fmt: skip
-    best_native, floors = {}, {}
+    best_native, floors, pools = {}, {}, {}
     curves: dict[str, dict[int, float]] = {}  # label -> N -> steps per second, for the chart
     for n in args.sizes:
+        for threads in (1, 2):
+            pool = envpool_env(n, threads, args.steps)
+            if isinstance(pool, str):
+                print(f"envpool BipedalWalker-v3 N={n}: skipped, {pool}")
+                continue
+            pools[(n, threads)] = pool
+            print(row.format(f"envpool BipedalWalker-v3, {threads} thread(s) N={n}", pool))
+            curves.setdefault(f"envpool BipedalWalker-v3, {threads} thread(s)", {})[n] = pool
         for label, env_id, mode, kwargs in configs:
             if mode == "async" and (args.no_async or n > 32):
                 continue  # one process per env: 128 of them on 2 cores measure the OS
@@ -140,12 +176,17 @@ def main() -> None:
             args.chart, curves, {"BipedalWalker-v3 single": box2d, "PlanarBiped-v0 single": ours}
         )
         print(f"chart: {args.chart}")
+    print(f"single env / Box2D single: {ours / box2d:.2f}x (target >= 1.5)")
+    print(f"single env floor / single env: {single_floor / ours:.2f}x (target <= 1.5)")
+    for (n, threads), rate in sorted(best_native.items()):
+        if (n, threads) in pools:
+            print(f"native N={n}, {threads} thread(s) / envpool (same N, threads): "
+                  f"{rate / pools[(n, threads)]:.2f}x (target >= 1.4)")  # fmt: skip
     (n, threads), rate = max(best_native.items(), key=lambda item: item[1])
-    print(f"single env / Box2D single: {ours / box2d:.2f}x (target >= 2)")
-    print(f"native vector env (N={n}, {threads} threads) / Box2D single: {rate / box2d:.2f}x "
-          "(target >= 5)")  # fmt: skip
-    print(f"MuJoCo floor / native vector env (same N, threads): {floors[(n, threads)] / rate:.2f}x "
-          "(target <= 1.5)")  # fmt: skip
+    print(f"native vector env (N={n}, {threads} threads) / Box2D single: {rate / box2d:.2f}x")
+    for (n, threads), rate in sorted(best_native.items()):
+        floor = floors[(n, threads)] / rate
+        print(f"native N={n}, {threads} thread(s): floor / native {floor:.2f}x (target <= 1.3)")
 
 
 if __name__ == "__main__":

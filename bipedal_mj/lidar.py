@@ -1,13 +1,15 @@
-"""BipedalWalker-v3's 10-ray lidar, cast against the course's geometry in numpy.
+"""BipedalWalker-v3's 10-ray lidar, cast against the course's geometry in compiled code.
 
 Box2D casts each ray against the terrain's edge shapes and obstacle polygons and reports the
 fraction of LIDAR_RANGE to the closest hit. This does the same, for many walkers at once:
-each ray against the ground segments ahead of it and the edges of nearby obstacle boxes. It
-needs no MuJoCo geoms, so the physics only holds the ground that the walker can touch.
+each ray against the ground segments ahead of it and the edges of nearby obstacle boxes, in one
+numba kernel over the walkers (compiled on first use, cached on disk). It needs no MuJoCo geoms,
+so the physics only holds the ground that the walker can touch.
 """
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 
 from bipedal_mj.constants import LIDAR_RANGE, N_LIDAR, TERRAIN_STEP
@@ -22,8 +24,6 @@ RAY_DIRECTIONS = np.stack(
 _DX, _DY = RAY_DIRECTIONS[:, 0] * LIDAR_RANGE, RAY_DIRECTIONS[:, 2] * LIDAR_RANGE  # ray ends
 # Ground segments a ray can reach: from the one under the hull to LIDAR_RANGE ahead.
 _N_SEGMENTS = int(np.ceil(LIDAR_RANGE / TERRAIN_STEP)) + 1
-_SEGMENT_VERTICES = np.arange(_N_SEGMENTS + 1)
-_MAX_BOXES = 8  # obstacle boxes within reach of the rays at once
 
 
 class Lidar:
@@ -31,48 +31,32 @@ class Lidar:
 
     def __init__(self, n: int) -> None:
         self._ground_y: np.ndarray | None = None  # (n, TERRAIN_LENGTH) polyline heights
-        self._boxes: list[np.ndarray] = [np.zeros((0, 4))] * n
-        self._box_x_max: list[np.ndarray] = [np.zeros(0)] * n
-        self._has_boxes = np.zeros(n, dtype=bool)
+        self._boxes = np.zeros((n, 0, 4))  # (n, most boxes, 4), sorted by x_min, NaN-padded
+        self._n_boxes = np.zeros(n, dtype=np.int64)
         self._n = n
 
     def reset(self, i: int, terrain: Terrain) -> None:
         if self._ground_y is None:
             self._ground_y = np.zeros((self._n, len(terrain.y)))
         self._ground_y[i] = terrain.y
-        order = np.argsort(terrain.boxes[:, 0], kind="stable")
-        self._boxes[i] = terrain.boxes[order]
-        self._box_x_max[i] = self._boxes[i][:, 2]
-        self._has_boxes[i] = len(order) > 0
+        boxes = terrain.boxes[np.argsort(terrain.boxes[:, 0], kind="stable")]
+        if len(boxes) > self._boxes.shape[1]:
+            grown = np.full((self._n, len(boxes), 4), np.nan)
+            grown[:, : self._boxes.shape[1]] = self._boxes
+            self._boxes = grown
+        self._boxes[i, : len(boxes)] = boxes
+        self._boxes[i, len(boxes) :] = np.nan
+        self._n_boxes[i] = len(boxes)
 
     def cast(self, x: np.ndarray, y: np.ndarray, ids: np.ndarray) -> np.ndarray:
         """Fractions of LIDAR_RANGE to the closest hit from each (x, y), (len(ids), N_LIDAR)."""
         assert self._ground_y is not None, "reset() every walker before casting"
-        n_vertices = self._ground_y.shape[1]
-        # From the segment under the hull on: the vertices' indices, gathered in one go.
-        first = np.minimum(np.maximum((x // TERRAIN_STEP).astype(np.int64), 0), n_vertices - 2)
-        vertex = np.minimum(first[:, None] + _SEGMENT_VERTICES, n_vertices - 1)
-        vx = vertex * TERRAIN_STEP
-        vy = self._ground_y.ravel()[vertex + (np.asarray(ids) * n_vertices)[:, None]]
-        ax, ay, bx, by = vx[:, :-1], vy[:, :-1], vx[:, 1:], vy[:, 1:]
-        if self._has_boxes[ids].any():
-            bax, bay, bbx, bby = self._box_edges(x, y, ids)
-            ax, ay = np.concatenate([ax, bax], 1), np.concatenate([ay, bay], 1)
-            bx, by = np.concatenate([bx, bbx], 1), np.concatenate([by, bby], 1)
-        return _closest_hit(x, y, ax, ay, bx, by)
-
-    def _box_edges(self, x: np.ndarray, y: np.ndarray, ids: np.ndarray):
-        """The 4 edges of each walker's obstacle boxes within reach, padded to a fixed count."""
-        edges = np.full((len(ids), 4 * _MAX_BOXES, 4), np.nan)  # NaN edges never hit
-        for row, (i, xi, yi) in enumerate(zip(ids, x, y, strict=True)):
-            first = np.searchsorted(self._box_x_max[i], xi)
-            near = self._boxes[i][first:]
-            near = near[near[:, 0] <= xi + LIDAR_RANGE]
-            # Box2D's polygon ray cast misses a polygon whose inside the ray starts from.
-            x0, y0, x1, y1 = near.T
-            near = near[~((x0 < xi) & (xi < x1) & (y0 < yi) & (yi < y1))][:_MAX_BOXES]
-            edges[row, : 4 * len(near)] = box_edges(near).reshape(-1, 4)
-        return edges[..., 0], edges[..., 1], edges[..., 2], edges[..., 3]
+        out = np.empty((len(ids), N_LIDAR))
+        x, y = np.ascontiguousarray(x, dtype=np.float64), np.ascontiguousarray(y, dtype=np.float64)
+        _cast(
+            x, y, np.asarray(ids, dtype=np.int64), self._ground_y, self._boxes, self._n_boxes, out
+        )
+        return out
 
 
 def box_edges(boxes: np.ndarray) -> np.ndarray:
@@ -92,17 +76,46 @@ def box_edges(boxes: np.ndarray) -> np.ndarray:
     )
 
 
-def _closest_hit(x, y, ax, ay, bx, by) -> np.ndarray:
-    """Fraction along each ray (x, y) -> (x, y) + range * direction to the nearest segment."""
-    ex, ey = (bx - ax)[:, None, :], (by - ay)[:, None, :]  # (n, 1, S)
-    px, py = (ax - x[:, None])[:, None, :], (ay - y[:, None])[:, None, :]
-    dx, dy = _DX[None, :, None], _DY[None, :, None]  # (1, N_LIDAR, 1)
+@numba.njit(cache=True)
+def _cast(x, y, ids, ground_y, boxes, n_boxes, out):  # pragma: no cover (compiled)
+    n_vertices = ground_y.shape[1]
+    for row in range(len(ids)):
+        i, xi, yi = ids[row], x[row], y[row]
+        # From the segment under the hull on, as far as the rays reach.
+        first = min(max(int(xi // TERRAIN_STEP), 0), n_vertices - 2)
+        for k in range(N_LIDAR):
+            dx, dy = _DX[k], _DY[k]
+            t = 1.0
+            for s in range(first, first + _N_SEGMENTS):
+                a, b = min(s, n_vertices - 1), min(s + 1, n_vertices - 1)
+                ax, bx = a * TERRAIN_STEP, b * TERRAIN_STEP
+                t = min(t, _hit(xi, yi, dx, dy, ax, ground_y[i, a], bx, ground_y[i, b]))
+            for j in range(n_boxes[i]):
+                x0, y0, x1, y1 = boxes[i, j, 0], boxes[i, j, 1], boxes[i, j, 2], boxes[i, j, 3]
+                if x0 > xi + LIDAR_RANGE:
+                    break  # sorted by x_min: none further on is in reach
+                if x1 < xi:
+                    continue  # behind the hull, out of every ray's reach
+                if x0 < xi < x1 and y0 < yi < y1:
+                    continue  # Box2D's polygon cast misses a polygon the ray starts inside
+                t = min(t, _hit(xi, yi, dx, dy, x0, y0, x1, y0))  # bottom
+                t = min(t, _hit(xi, yi, dx, dy, x1, y0, x1, y1))  # right
+                t = min(t, _hit(xi, yi, dx, dy, x1, y1, x0, y1))  # top
+                t = min(t, _hit(xi, yi, dx, dy, x0, y1, x0, y0))  # left
+            out[row, k] = t
+
+
+@numba.njit(cache=True, inline="always")
+def _hit(x, y, dx, dy, ax, ay, bx, by):  # pragma: no cover (compiled)
+    """Fraction along the ray (x, y) -> (x + dx, y + dy) to segment a-b, or 1.0 if it misses."""
+    ex, ey = bx - ax, by - ay
+    px, py = ax - x, ay - y
     # Ray (x, y) + t d meets segment a + u e where t = (p x e) / (d x e), u = (p x d) / (d x e).
     denom = dx * ey - dy * ex
     t_num, u_num = px * ey - py * ex, px * dy - py * dx
     # 0 <= t, u <= 1 without dividing: same sign as denom, and no larger than it.
     sign = np.sign(denom)
     t_num, u_num, denom = t_num * sign, u_num * sign, denom * sign
-    hit = (t_num >= 0.0) & (t_num <= denom) & (u_num >= 0.0) & (u_num <= denom) & (denom > 0)
-    t = np.divide(t_num, denom, out=np.ones_like(denom), where=hit)
-    return t.min(axis=-1)
+    if 0.0 <= t_num <= denom and 0.0 <= u_num <= denom and denom > 0:
+        return t_num / denom
+    return 1.0

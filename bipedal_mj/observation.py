@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 
 from bipedal_mj.constants import (
@@ -41,21 +42,31 @@ OBS_NAMES = (
 
 _VX, _VY = 0.3 * (VIEWPORT_W / SCALE) / FPS, 0.3 * (VIEWPORT_H / SCALE) / FPS
 # Where hip 1, knee 1, hip 2, knee 2 go, and their scalings.
-_ANGLE_COLUMNS, _ANGLE_OFFSET = [4, 6, 9, 11], np.array([0.0, 1.0, 0.0, 1.0])
-_SPEED_COLUMNS = [5, 7, 10, 12]
+_ANGLE_COLUMNS, _ANGLE_OFFSET = np.array([4, 6, 9, 11]), np.array([0.0, 1.0, 0.0, 1.0])
+_SPEED_COLUMNS = np.array([5, 7, 10, 12])
 _SPEED_SCALE = np.array([1 / SPEED_HIP, 1 / SPEED_KNEE, 1 / SPEED_HIP, 1 / SPEED_KNEE])
-_CONTACT_COLUMNS = [8, 13]
+_CONTACT_COLUMNS = np.array([8, 13])
 
 
 def observe(r: Readings, leg_contacts: np.ndarray, lidar: np.ndarray) -> np.ndarray:
     """Box2D's ``BipedalWalker.step`` observations, (n, 24) float32 for n walkers."""
     obs = np.empty((len(r.x), OBS_SIZE), dtype=np.float32)
-    obs[:, 0] = r.angle
-    obs[:, 1] = (2.0 / FPS) * r.angular_velocity
-    obs[:, 2] = _VX * r.vx
-    obs[:, 3] = _VY * r.vy
-    obs[:, _ANGLE_COLUMNS] = r.joint_angles + _ANGLE_OFFSET
-    obs[:, _SPEED_COLUMNS] = r.joint_speeds * _SPEED_SCALE
-    obs[:, _CONTACT_COLUMNS] = leg_contacts
-    obs[:, 14:] = lidar
+    _observe(r.angle, r.angular_velocity, r.vx, r.vy, r.joint_angles, r.joint_speeds,
+             leg_contacts, lidar, obs)  # fmt: skip
     return obs
+
+
+@numba.njit(cache=True)
+def _observe(angle, omega, vx, vy, joint_angles, joint_speeds, contacts, lidar, obs):
+    for i in range(len(angle)):  # pragma: no cover (compiled)
+        obs[i, 0] = angle[i]
+        obs[i, 1] = (2.0 / FPS) * omega[i]
+        obs[i, 2] = _VX * vx[i]
+        obs[i, 3] = _VY * vy[i]
+        for j in range(4):
+            obs[i, _ANGLE_COLUMNS[j]] = joint_angles[i, j] + _ANGLE_OFFSET[j]
+            obs[i, _SPEED_COLUMNS[j]] = joint_speeds[i, j] * _SPEED_SCALE[j]
+        for leg in range(2):
+            obs[i, _CONTACT_COLUMNS[leg]] = contacts[i, leg]
+        for k in range(N_LIDAR):
+            obs[i, 14 + k] = lidar[i, k]

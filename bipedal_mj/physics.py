@@ -13,10 +13,12 @@ from collections.abc import Sequence
 from typing import NamedTuple
 
 import mujoco
+import numba
 import numpy as np
 from mujoco.batch import Batch
 
 from bipedal_mj.constants import FPS, MOTORS_TORQUE, SPEED_HIP, SPEED_KNEE, TERRAIN_STEP
+from bipedal_mj.contacts import LegContacts
 from bipedal_mj.lidar import Lidar
 from bipedal_mj.model import build_model
 from bipedal_mj.start_state import load_start_state
@@ -30,6 +32,7 @@ WALKER_DOFS = 7  # hull x, z, pitch, hip 1, knee 1, hip 2, knee 2; the motors' r
 # feet reach 2.3 from the hips, a fallen hull 1.2 from its origin. (The lidar needs no tiles.)
 WINDOW_BEHIND = 2.6
 WINDOW_AHEAD = 2.6
+_WINDOW = np.array([-WINDOW_BEHIND, WINDOW_AHEAD])
 N_GROUND_TILES = 14  # covers the window with a segment to spare at each end
 N_OBSTACLE_TILES = 8  # a 4-step stair run and a pit's two walls fit in the window
 CONTACT_FLAGS = ("box2d", "touching")
@@ -120,16 +123,12 @@ class BipedPhysics:
         self._hull_origin = self.model.body_pos[hull][[0, 2]].copy()  # where qpos = 0
         self._hull_com = self.model.body_ipos[hull][[0, 2]].copy()  # in the hull frame
         self.terrains: list[Terrain | None] = [None] * n
-        self.leg_contacts = np.zeros((n, 2), dtype=bool)
         n_tiles = self._ground[0].n_tiles + self._obstacles[0].n_tiles
-        self._n_tiles = n_tiles
         self._hull_sensor = self.index.hull_contact_sensor
-        self._leg_sensors = self.index.leg_tile_sensors
-        self._touching_before = np.zeros((n, 2, n_tiles), dtype=bool)  # leg k on tile j, last step
-        self._pieces_before = np.full((n, n_tiles), -1)  # piece on tile j when last read
+        box2d_flags = contact_flag == "box2d"
+        self._legs = LegContacts(n, n_tiles, self.index.leg_tile_sensors, box2d_flags)
         self._tile_pieces = np.full((n, n_tiles), -1)  # piece on tile j now
         self._cells = np.full((n, 2), -1)  # the window's ends, in terrain steps
-        self._spawn_contact = np.zeros((n, 1), dtype=bool)  # Box2D's contact from the reset
         self._record = {
             "sensordata": np.zeros((n, frame_skip, self.model.nsensordata)),
             _TIME: np.zeros((n, frame_skip, 1)),
@@ -150,22 +149,14 @@ class BipedPhysics:
         self._cells[ids] = -1
         self._place_tiles(ids)
         self.batch.forward(ids)
-        touching = self._leg_touching(self._sensordata[ids])
-        self._touching_before[ids], self._pieces_before[ids] = touching, self._tile_pieces[ids]
-        if self.contact_flag == "box2d":
-            # While Box2D snaps the legs on, they brush the ground: both flags read 1 at the
-            # settled start, and those contacts end in the next step.
-            self.leg_contacts[ids] = True
-            self._spawn_contact[ids] = True
-        else:
-            self.leg_contacts[ids] = touching.any(axis=-1)
+        self._legs.reset(ids, self._sensordata[ids], self._tile_pieces[ids])
 
     def step(self, actions: np.ndarray) -> StepEvents:
         """Advance every walker one control step under ``actions``, (n, 4) clipped to [-1, 1]."""
         # Box2D's motor: speed SPEED * sign(a) with torque up to MOTORS_TORQUE * |a|.
         self._rotor_speeds[:] = MOTOR_SPEEDS * np.sign(actions)
         self._motor_torque_limits[:] = MOTORS_TORQUE * np.abs(actions)
-        self._place_tiles(np.arange(self.n))
+        self._place_tiles()
         start_time = self._time.copy()
         record = self.batch.rollout(self.frame_skip, record=("sensordata", _TIME), out=self._record)
         sensors = record["sensordata"]
@@ -173,58 +164,28 @@ class BipedPhysics:
         # substep's: the contacts at the end of the previous control step); the hull is checked
         # at every substep.
         hull_contact = (sensors[:, :, self._hull_sensor] > 0).any(axis=1)
-        self._update_leg_contacts(sensors)
+        self._legs.update(sensors, self._tile_pieces)
         # A walker whose state went bad stops stepping, so its clock stops short.
         expected = start_time + (self.frame_skip - 0.5) * self.model.opt.timestep
         diverged = record[_TIME][:, -1, 0] < expected
         return StepEvents(hull_contact, diverged)
 
-    def _place_tiles(self, ids: np.ndarray) -> None:
-        x = self.qpos[ids, 0] + self._hull_origin[0]
-        lo, hi = x - WINDOW_BEHIND, x + WINDOW_AHEAD
+    def _place_tiles(self, ids: np.ndarray | None = None) -> None:
+        """Slide the windows of walkers ``ids`` (all when None) to where their hulls are."""
+        rows = slice(None) if ids is None else ids
+        ends = (self.qpos[rows, 0] + self._hull_origin[0])[:, None] + _WINDOW  # (n, [lo, hi])
         # Every piece starts and ends on a multiple of TERRAIN_STEP, so the window's pieces
         # change only when one of its ends crosses into another step.
-        cells = np.stack([lo // TERRAIN_STEP, hi // TERRAIN_STEP], axis=1).astype(np.int64)
-        moved = (cells != self._cells[ids]).any(axis=1)
-        for row in np.flatnonzero(moved):
-            i = ids[row]
-            self._ground[i].update(lo[row], hi[row])
-            self._obstacles[i].update(lo[row], hi[row])
+        cells = (ends // TERRAIN_STEP).astype(np.int64)
+        for row in np.flatnonzero((cells != self._cells[rows]).any(axis=1)):
+            i = row if ids is None else ids[row]
+            lo, hi = ends[row]
+            self._ground[i].update(lo, hi)
+            self._obstacles[i].update(lo, hi)
             self._tile_pieces[i] = np.concatenate(
                 [self._ground[i].placed, self._obstacles[i].placed + _OBSTACLE_PIECE]
             )
-        self._cells[ids] = cells
-
-    def _leg_touching(self, sensors: np.ndarray) -> np.ndarray:
-        """(len(sensors), 2, tiles): whether each lower leg touches each tile."""
-        return (sensors[:, self._leg_sensors] > 0).reshape(len(sensors), 2, self._n_tiles)
-
-    def _update_leg_contacts(self, sensors: np.ndarray) -> None:
-        """Box2D's contact listener over one control step; ``sensors`` (n, substeps, ...)."""
-        touching, placed = self._leg_touching(sensors[:, 0]), self._tile_pieces.copy()
-        if self.contact_flag == "touching":
-            self.leg_contacts = touching.any(axis=-1)
-            self._touching_before, self._pieces_before = touching, placed
-            return
-        # Box2D's step first updates its contacts from the positions it starts from. A tile
-        # that changed piece ended its old contact and may begin a new one.
-        same = (placed == self._pieces_before)[:, None, :]
-        began = (touching & ~(self._touching_before & same)).any(axis=-1)
-        ended = (self._touching_before & ~(touching & same)).any(axis=-1) | self._spawn_contact
-        self._spawn_contact[:] = False
-        # Box2D's EndContact clears the flag. A begin in the same step comes first (the newer
-        # contact heads Box2D's contact list), so the end wins.
-        flags = np.where(ended, False, np.where(began, True, self.leg_contacts))
-        # Then its continuous collision stops a foot that would pass into the ground and begins
-        # that contact at the time of impact, so a foot landing at walking speed (centimetres
-        # per substep) reads 1 at the end of the step it lands in. Here: any contact found at
-        # the start of a later substep of the step; one that appears only in the last substep
-        # reads 1 a step late, as the step's end state is not sensed.
-        n, substeps, width = sensors.shape
-        later = self._leg_touching(sensors[:, 1:].reshape(n * (substeps - 1), width))
-        landed = later.reshape(n, substeps - 1, *touching.shape[1:]).any(axis=1) & ~touching
-        self.leg_contacts = flags | landed.any(axis=-1)
-        self._touching_before, self._pieces_before = touching | landed, placed
+        self._cells[rows] = cells
 
     # -- snapshots -----------------------------------------------------------------------------
 
@@ -236,12 +197,7 @@ class BipedPhysics:
             "model": {f: b.expand(f).copy() for f in _PER_WALKER_FIELDS},
             "terrains": [None if t is None else t.as_dict() for t in self.terrains],
             "windows": [w.snapshot() for w in self._ground + self._obstacles],
-            "contacts": (
-                self.leg_contacts.copy(),
-                self._touching_before.copy(),
-                self._pieces_before.copy(),
-                self._spawn_contact.copy(),
-            ),  # fmt: skip
+            "contacts": self._legs.get_state(),
             "tiles": (self._tile_pieces.copy(), self._cells.copy()),
         }
 
@@ -275,33 +231,23 @@ class BipedPhysics:
             b.expand(field)[:] = value
         for field, value in state["state"].items():
             b.bind(field)[:] = value
-        flags, touching, pieces, spawn = (a.copy() for a in state["contacts"])
-        self.leg_contacts, self._touching_before, self._pieces_before = flags, touching, pieces
-        self._spawn_contact = spawn
+        self._legs.set_state(state["contacts"])
         self._tile_pieces, self._cells = (a.copy() for a in state["tiles"])
         b.forward()
 
     # -- readouts ------------------------------------------------------------------------------
 
+    @property
+    def leg_contacts(self) -> np.ndarray:
+        """(n, 2): each lower leg's ground flag, as Box2D's ``ground_contact`` (live; read only)."""
+        return self._legs.flags
+
     def readings(self, ids=None) -> Readings:
         """The walkers' (all, or ``ids``) state now, in Box2D's frames and signs; copies."""
-        rows = np.arange(self.n) if ids is None else np.asarray(ids)
-        q, v = self.qpos[rows], self.qvel[rows]  # fancy indexing: copies, not live views
-        angle, omega = q[:, 2], v[:, 2]
-        # Box2D's linearVelocity is the centre of mass's: v_com = v_origin + omega x r_com.
-        c, s = np.cos(angle), np.sin(angle)
-        rx = c * self._hull_com[0] - s * self._hull_com[1]
-        ry = s * self._hull_com[0] + c * self._hull_com[1]
-        return Readings(
-            x=q[:, 0] + self._hull_origin[0],
-            y=q[:, 1] + self._hull_origin[1],
-            angle=angle,
-            angular_velocity=omega,
-            vx=v[:, 0] - omega * ry,
-            vy=v[:, 1] + omega * rx,
-            joint_angles=q[:, 3:7],
-            joint_speeds=v[:, 3:7],
-        )
+        rows = np.arange(self.n) if ids is None else np.asarray(ids, dtype=np.int64)
+        out = np.empty((len(rows), _N_READINGS))
+        _read(self.qpos, self.qvel, rows, self._hull_origin, self._hull_com, out)
+        return Readings(*out[:, :6].T, joint_angles=out[:, 6:10], joint_speeds=out[:, 10:])
 
     def lidar(self, ids=None) -> np.ndarray:
         """The 10 lidar fractions from each hull's origin, (len(ids), 10)."""
@@ -313,3 +259,21 @@ class BipedPhysics:
     def data(self, i: int = 0) -> mujoco.MjData:
         """A copy of walker ``i``'s MjData, to render it or pass it to any MuJoCo function."""
         return self.batch.get_data(i)
+
+
+_N_READINGS = 14  # Readings' columns: six scalars, then four joint angles and four speeds
+
+
+@numba.njit(cache=True)
+def _read(qpos, qvel, rows, origin, com, out):  # pragma: no cover (compiled)
+    for row in range(len(rows)):
+        q, v = qpos[rows[row]], qvel[rows[row]]
+        angle, omega = q[2], v[2]
+        # Box2D's linearVelocity is the centre of mass's: v_com = v_origin + omega x r_com.
+        c, s = np.cos(angle), np.sin(angle)
+        rx = c * com[0] - s * com[1]
+        ry = s * com[0] + c * com[1]
+        out[row, 0], out[row, 1] = q[0] + origin[0], q[1] + origin[1]
+        out[row, 2], out[row, 3] = angle, omega
+        out[row, 4], out[row, 5] = v[0] - omega * ry, v[1] + omega * rx
+        out[row, 6:10], out[row, 10:14] = q[3:7], v[3:7]

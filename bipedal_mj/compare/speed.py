@@ -32,7 +32,7 @@ def section(steps: int = 3000, num_envs: int = 8) -> tuple[str, dict]:
     modes = {ENV_IDS[0]: ("sync", {}), ENV_IDS[1]: ("vector_entry_point", {"nthread": 1})}
     rows, numbers = [], {}
     for env_id in ENV_IDS:
-        single = bench.single_env(env_id, steps)
+        single, _ = bench.single_env(env_id, steps)  # (rate, C-only rate)
         mode, kwargs = modes[env_id]
         vec, _ = bench.vector_env(env_id, num_envs, mode, kwargs, steps)  # (rate, C-only rate)
         numbers[env_id] = {"single": single, "vector": vec}
