@@ -12,6 +12,7 @@ import json
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
+import gymnasium as gym
 import numpy as np
 import torch
 
@@ -64,6 +65,25 @@ def load_policy(path: str | Path, deterministic: bool = True, seed: int = 0) -> 
     normalizer = norm_cls((arch["obs_dim"],), cfg.obs_clip)
     normalizer.load_state_dict(payload["normalizer"])
     return Policy(actor, normalizer, deterministic, seed), payload
+
+
+def check_policy_fits(payload: dict, env_id: str) -> None:
+    """UsageError unless ``env_id``'s spaces are the 1-D boxes the checkpoint's policy was made
+    for (same observation and action sizes)."""
+    spec = check_env_id(env_id)
+    env = gym.make(spec.id)
+    try:
+        obs_space, act_space = env.observation_space, env.action_space
+    finally:
+        env.close()
+    arch = payload["architecture"]
+    want = f"a Box({arch['obs_dim']},) observation and a Box({arch['act_dim']},) action"
+    for space, size in ((obs_space, arch["obs_dim"]), (act_space, arch["act_dim"])):
+        if not (isinstance(space, gym.spaces.Box) and space.shape == (size,)):
+            raise UsageError(
+                f"{env_id} does not fit this policy: it needs {want}, the env has "
+                f"{obs_space} and {act_space}"
+            )
 
 
 @dataclass
@@ -179,7 +199,7 @@ def evaluate(
     torch.set_num_threads(torch_threads)
     policy, payload = load_policy(path, deterministic=not stochastic, seed=seed)
     env_id = env_id or payload["env_id"]
-    check_env_id(env_id)
+    check_policy_fits(payload, env_id)
     result = run_episodes(policy, env_id, episodes, seed, num_envs)
     if json_out is not None:
         data = {**result.summary(), "checkpoint": str(resolve(path)), **asdict(result)}

@@ -7,7 +7,7 @@ from pathlib import Path
 import torch
 
 from agents.errors import UsageError
-from agents.evaluate import load_policy
+from agents.evaluate import check_policy_fits, load_policy
 
 
 def record(
@@ -21,16 +21,15 @@ def record(
 ) -> int:
     """Write a video of the policy with ``bipedal_mj.record.record_video``; returns frames."""
     torch.set_num_threads(1)
-    policy, payload = load_policy(path, deterministic=not stochastic, seed=seed)
-    try:
-        from bipedal_mj.record import record_video
-    except ImportError as exc:
-        raise UsageError(f"recording needs bipedal_mj.record.record_video ({exc})") from None
     out = Path(out)
+    if out.suffix.lower() != ".mp4":
+        raise UsageError(f"--out: the recorder writes MP4 video, so the path must end in .mp4; "
+                         f"got {str(out)!r}")  # fmt: skip
     if out.parent and not out.parent.exists():
         raise UsageError(f"output directory does not exist: {out.parent}")
-    return int(
-        record_video(
-            str(out), policy, env_id=env_id or payload["env_id"], seed=seed, max_steps=max_steps
-        )
-    )
+    policy, payload = load_policy(path, deterministic=not stochastic, seed=seed)
+    env_id = env_id or payload["env_id"]
+    check_policy_fits(payload, env_id)
+    from bipedal_mj.record import record_video
+
+    return int(record_video(str(out), policy, env_id=env_id, seed=seed, max_steps=max_steps))

@@ -31,6 +31,10 @@ import numpy as np
 
 from agents.errors import EnvStateError, UsageError
 
+# PlanarBiped's batched vector env (it takes ``nthread``); other envs' own vector envs do not
+# seed and snapshot themselves as this module needs, so they get a SyncVectorEnv.
+NATIVE_VECTOR_ENTRY_POINT = "bipedal_mj.vector:PlanarBipedVectorEnv"
+
 
 def register_envs() -> None:
     """Import ``bipedal_mj`` if it is installed, so that ``PlanarBiped-v0`` is registered."""
@@ -132,7 +136,7 @@ def make_vector_env(
     ``reset()`` uses ``seed``.
     """
     spec = check_env_id(env_id)
-    if spec.vector_entry_point is not None:
+    if spec.vector_entry_point == NATIVE_VECTOR_ENTRY_POINT:
         envs = gym.make_vec(
             env_id, num_envs=num_envs, vectorization_mode="vector_entry_point", nthread=env_threads
         )

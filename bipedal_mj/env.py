@@ -10,9 +10,11 @@ from gymnasium import spaces
 
 from bipedal_mj.constants import FPS
 from bipedal_mj.observation import HIGH, LOW
+from bipedal_mj.options import TaskOptions, check_bool, check_int, check_reset_options
 from bipedal_mj.physics import BipedPhysics
 from bipedal_mj.reward import RewardWeights
 from bipedal_mj.task import BipedTask, check_actions
+from bipedal_mj.terrain import Terrain
 
 
 class PlanarBipedEnv(gym.Env):
@@ -63,8 +65,17 @@ class PlanarBipedEnv(gym.Env):
     ## Starting state
 
     The start pad, in the state Box2D's walker has after its reset (legs settled onto the hull),
-    with Box2D's random horizontal push on the hull (uniform in [-5, 5]; ``reset(options=
-    {"push": f})`` sets it).
+    with Box2D's random horizontal push on the hull (uniform in [-5, 5]).
+
+    | reset option | meaning |
+    |--------------|---------|
+    | ``"push"`` | the push, a number in [-5, 5], instead of the drawn one |
+    | ``"terrain"`` | a course to run instead of a drawn one: ``env.unwrapped.terrain`` after a |
+    |  | reset (a ``Terrain``; ``.save(path)`` / ``bipedal_mj.terrain.load_terrain(path)``) |
+    |  | or its ``as_dict()``; the push is still drawn unless given |
+
+    Bad keyword arguments and reset options raise ``ValueError`` naming the argument and what
+    it may be, before anything is built or reset.
 
     ## Episode end
 
@@ -88,6 +99,18 @@ class PlanarBipedEnv(gym.Env):
     |  |  | off when any contact ends); ``"touching"``: touched at the step's start |
     | ``width``, ``height`` | ``600``, ``400`` | frame size of ``rgb_array`` |
     | ``draw_lidar`` | ``True`` | draw the lidar rays in frames |
+
+    ## Version history
+
+    A change of dynamics, observation or reward gets a new id; results name the id they came
+    from (and, before this history began, the date).
+
+    - v0 (2026-12-12 on): motors as Box2D's velocity constraints (a frictionloss tendon to a
+      rotor spun at the target speed), landings flagged within their step, contact parameters
+      fitted to Box2D's one-step transitions. Until 2026-12-12 the same id had velocity servos
+      (revision 08c74f0); results from before that date are of that model. On 2026-12-15 the
+      hardcore lidar began to see the obstacles as Box2D's does (it had mixed up their edges):
+      hardcore results from before that date are of a blind lidar.
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": FPS}
@@ -112,13 +135,17 @@ class PlanarBipedEnv(gym.Env):
                 f"render_mode must be one of {self.metadata['render_modes']} or None, "
                 f"got {render_mode!r}"
             )
+        check_int("width", width, low=1)
+        check_int("height", height, low=1)
+        check_bool("draw_lidar", draw_lidar)
+        self.options = TaskOptions(
+            hardcore, forward_reward_weight, angle_penalty_weight, ctrl_cost_weight,
+            fall_penalty, terrain_roughness, frame_skip, contact_flag,
+        )  # fmt: skip
         self.render_mode = render_mode
         self.hardcore = hardcore
-        weights = RewardWeights(
-            forward_reward_weight, angle_penalty_weight, ctrl_cost_weight, fall_penalty
-        )
         self.physics = BipedPhysics(1, frame_skip, hardcore, contact_flag)
-        self.task = BipedTask(self.physics, weights, hardcore, terrain_roughness)
+        self.task = BipedTask(self.physics, self.options.weights, hardcore, terrain_roughness)
         self.action_space = spaces.Box(-1.0, 1.0, (4,), dtype=np.float32)
         self.observation_space = spaces.Box(LOW, HIGH, dtype=np.float32)
         self._width, self._height, self._draw_lidar = width, height, draw_lidar
@@ -129,9 +156,9 @@ class PlanarBipedEnv(gym.Env):
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
+        push, terrains = check_reset_options(options, self.hardcore)
         super().reset(seed=seed)
-        push = (options or {}).get("push")
-        obs, info = self.task.reset(np.array([0]), [self.np_random], [push])
+        obs, info = self.task.reset(np.array([0]), [self.np_random], [push], terrains)
         self._needs_reset = False
         if self.render_mode == "human":
             self.render()
@@ -145,6 +172,12 @@ class PlanarBipedEnv(gym.Env):
         if self.render_mode == "human":
             self.render()
         return obs[0], float(reward[0]), bool(terminated[0]), False, _first(info)
+
+    @property
+    def terrain(self) -> Terrain | None:
+        """This episode's course (None before the first reset): save it with ``.save(path)``,
+        replay it with ``reset(options={"terrain": terrain})``."""
+        return self.physics.terrains[0]
 
     def render(self) -> np.ndarray | None:
         if self.render_mode is None:

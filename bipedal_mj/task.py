@@ -14,7 +14,7 @@ from bipedal_mj.constants import INITIAL_RANDOM, TERRAIN_END_X
 from bipedal_mj.observation import observe
 from bipedal_mj.physics import BipedPhysics
 from bipedal_mj.reward import REWARD_TERMS, RewardWeights, reward_terms
-from bipedal_mj.terrain import generate_terrain
+from bipedal_mj.terrain import Terrain, generate_terrain
 
 
 class BipedTask:
@@ -45,15 +45,23 @@ class BipedTask:
         self.lidar = np.ones((n, 10))
 
     def reset(
-        self, ids: np.ndarray, rngs: list[np.random.Generator], pushes: list[float | None]
+        self,
+        ids: np.ndarray,
+        rngs: list[np.random.Generator],
+        pushes: list[float | None],
+        terrains: list[Terrain | None] | None = None,
     ) -> tuple[np.ndarray, dict[str, np.ndarray]]:
-        """New courses and start states for walkers ``ids``, drawn from their ``rngs``."""
-        terrains, drawn = [], []
-        for rng, push in zip(rngs, pushes, strict=True):
-            terrains.append(generate_terrain(rng, self.hardcore, self.terrain_roughness))
+        """New courses and start states for walkers ``ids``, drawn from their ``rngs``; a course
+        given in ``terrains`` is used instead of a drawn one (the push is still drawn)."""
+        courses, drawn = [], []
+        for k, (rng, push) in enumerate(zip(rngs, pushes, strict=True)):
+            given = None if terrains is None else terrains[k]
+            if given is None:
+                given = generate_terrain(rng, self.hardcore, self.terrain_roughness)
+            courses.append(given)
             box2d_push = rng.uniform(-INITIAL_RANDOM, INITIAL_RANDOM)  # Box2D's next draw
             drawn.append(box2d_push if push is None else push)
-        self.physics.reset(ids, terrains, drawn)
+        self.physics.reset(ids, courses, drawn)
         obs, readings = self._observe(ids)
         self._prev_x[ids], self._prev_angle[ids] = readings.x, readings.angle
         n = len(ids)

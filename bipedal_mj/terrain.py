@@ -8,6 +8,7 @@ push on both environments. The result is pure geometry; ``bipedal_mj.model`` tur
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -41,6 +42,47 @@ class Terrain:
     def as_dict(self) -> dict[str, np.ndarray]:
         """The arrays, as ``Terrain(**d)`` takes them back (for snapshots)."""
         return {"x": self.x.copy(), "y": self.y.copy(), "boxes": self.boxes.copy()}
+
+    def save(self, path: str | Path) -> None:
+        """Write the course to an ``.npz`` file, for ``load_terrain`` or a reset's options."""
+        np.savez(path, **self.as_dict())
+
+
+def load_terrain(path: str | Path) -> Terrain:
+    """A course written by ``Terrain.save``; ValueError if the file is not one."""
+    try:
+        with np.load(path) as arrays:
+            fields = {key: arrays[key] for key in arrays.files}
+    except (OSError, ValueError, EOFError) as err:
+        raise ValueError(f"cannot read a course from {str(path)!r}: {err}") from err
+    return terrain_from(fields, f"the course in {str(path)!r}")
+
+
+def terrain_from(value: Terrain | dict, what: str = "terrain") -> Terrain:
+    """A ``Terrain``, or the ``as_dict`` of one, checked to be a course this env can run."""
+    if isinstance(value, Terrain):
+        value = value.as_dict()
+    if not isinstance(value, dict) or set(value) != {"x", "y", "boxes"}:
+        raise ValueError(
+            f"{what} must be a Terrain (env.unwrapped.terrain after a reset) or a dict with "
+            f"keys x, y, boxes, got {type(value).__name__}"
+        )
+    try:
+        x, y, boxes = (np.asarray(value[k], dtype=np.float64) for k in ("x", "y", "boxes"))
+    except (TypeError, ValueError) as err:
+        raise ValueError(f"{what}: x, y and boxes must be arrays of numbers ({err})") from err
+    grid = np.arange(TERRAIN_LENGTH) * TERRAIN_STEP
+    if x.shape != grid.shape or not np.allclose(x, grid, rtol=0, atol=1e-9):
+        raise ValueError(f"{what}: x must be the {TERRAIN_LENGTH} vertices i * TERRAIN_STEP")
+    if y.shape != x.shape or boxes.ndim != 2 or boxes.shape[1] != 4:
+        raise ValueError(
+            f"{what}: y must have shape {x.shape} and boxes (n, 4), got {y.shape} and {boxes.shape}"
+        )
+    if not (np.isfinite(y).all() and np.isfinite(boxes).all()):
+        raise ValueError(f"{what}: y and boxes must be finite")
+    if ((boxes[:, 2] <= boxes[:, 0]) | (boxes[:, 3] <= boxes[:, 1])).any():
+        raise ValueError(f"{what}: every box must be (x_min, y_min, x_max, y_max) with min < max")
+    return Terrain(grid, y.copy(), boxes.copy())
 
 
 def generate_terrain(

@@ -21,9 +21,11 @@ from gymnasium.vector.utils import batch_space
 
 from bipedal_mj.constants import FPS
 from bipedal_mj.observation import HIGH, LOW
+from bipedal_mj.options import TaskOptions, check_int, check_reset_options
 from bipedal_mj.physics import BipedPhysics
 from bipedal_mj.reward import RewardWeights
 from bipedal_mj.task import BipedTask, check_actions
+from bipedal_mj.terrain import Terrain
 
 
 class PlanarBipedVectorEnv(VectorEnv):
@@ -57,16 +59,20 @@ class PlanarBipedVectorEnv(VectorEnv):
                 "the native vector env does not render; record with the single env "
                 '(gymnasium.make("PlanarBiped-v0", render_mode="rgb_array"))'
             )
-        if num_envs < 1:
-            raise ValueError(f"num_envs must be >= 1, got {num_envs}")
+        check_int("num_envs", num_envs, low=1)
+        if max_episode_steps is not None:
+            check_int("max_episode_steps", max_episode_steps, low=1)
+        check_int("nthread", nthread, low=0)
+        self.options = TaskOptions(
+            hardcore, forward_reward_weight, angle_penalty_weight, ctrl_cost_weight,
+            fall_penalty, terrain_roughness, frame_skip, contact_flag,
+        )  # fmt: skip
         self.num_envs = num_envs
         self.max_episode_steps = max_episode_steps
         self.render_mode = None
-        weights = RewardWeights(
-            forward_reward_weight, angle_penalty_weight, ctrl_cost_weight, fall_penalty
-        )
+        self.hardcore = hardcore
         self.physics = BipedPhysics(num_envs, frame_skip, hardcore, contact_flag, nthread)
-        self.task = BipedTask(self.physics, weights, hardcore, terrain_roughness)
+        self.task = BipedTask(self.physics, self.options.weights, hardcore, terrain_roughness)
         self.single_observation_space = gym.spaces.Box(LOW, HIGH, dtype=np.float32)
         self.single_action_space = gym.spaces.Box(-1.0, 1.0, (4,), dtype=np.float32)
         self.observation_space = batch_space(self.single_observation_space, num_envs)
@@ -122,7 +128,13 @@ class PlanarBipedVectorEnv(VectorEnv):
             rng.bit_generator.state = rng_state
         self._episodes = state["episodes"].copy()
 
-    def _start_episodes(self, ids: np.ndarray, push: float | None = None):
+    @property
+    def terrains(self) -> list[Terrain | None]:
+        """Each copy's course in its current episode; pass them back as
+        ``reset(options={"terrain": [...]})`` to replay them (None in the list: draw one)."""
+        return list(self.physics.terrains)
+
+    def _start_episodes(self, ids: np.ndarray, push: float | None = None, terrains=None):
         """Reset envs ``ids`` onto new courses from their generators (or episode seeds)."""
         if self._episode_seed is not None:
             for i in ids:
@@ -131,11 +143,12 @@ class PlanarBipedVectorEnv(VectorEnv):
         self._episodes[ids] += 1
         self._elapsed[ids] = 0
         rngs = [self._rngs[i] for i in ids]
-        return self.task.reset(ids, rngs, [push] * len(ids))
+        return self.task.reset(ids, rngs, [push] * len(ids), terrains)
 
     def reset(
         self, *, seed: int | list[int | None] | None = None, options: dict | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
+        push, terrains = check_reset_options(options, self.hardcore, self.num_envs)
         if seed is None or isinstance(seed, int):
             seeds = [None if seed is None else seed + i for i in range(self.num_envs)]
         else:
@@ -144,7 +157,7 @@ class PlanarBipedVectorEnv(VectorEnv):
             seeds = list(seed)
         self._rngs = [seeding.np_random(s)[0] for s in seeds]
         self._episodes[:] = 0
-        obs, info = self._start_episodes(self._all, (options or {}).get("push"))
+        obs, info = self._start_episodes(self._all, push, terrains)
         self._needs_reset = False
         return obs.copy(), _masked(info, np.ones(self.num_envs, dtype=bool))
 

@@ -1,0 +1,128 @@
+"""The task's settings, shared by the single and the vector env, checked once where they enter.
+
+Every keyword of ``gymnasium.make`` / ``gymnasium.make_vec`` and every ``reset`` option is
+checked here, before anything is built, so a bad value raises a ``ValueError`` that names the
+argument and what it may be, and no half-made env is left behind.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+from numbers import Integral, Real
+from typing import Any
+
+import numpy as np
+
+from bipedal_mj.constants import INITIAL_RANDOM
+from bipedal_mj.physics import CONTACT_FLAGS
+from bipedal_mj.reward import RewardWeights
+from bipedal_mj.terrain import Terrain, terrain_from
+
+RESET_OPTIONS = ("push", "terrain")
+
+
+@dataclass(frozen=True)
+class TaskOptions:
+    """What both envs take besides their own (rendering for the single env, the batch size
+    and threads for the vector env); see ``PlanarBipedEnv``'s table of arguments."""
+
+    hardcore: bool = False
+    forward_reward_weight: float = RewardWeights.forward
+    angle_penalty_weight: float = RewardWeights.angle
+    ctrl_cost_weight: float = RewardWeights.ctrl
+    fall_penalty: float = RewardWeights.fall
+    terrain_roughness: float = 1.0
+    frame_skip: int = 5
+    contact_flag: str = "box2d"
+
+    def __post_init__(self) -> None:
+        check_bool("hardcore", self.hardcore)
+        for name in ("forward_reward_weight", "angle_penalty_weight", "ctrl_cost_weight"):
+            check_number(name, getattr(self, name))
+        check_number("fall_penalty", self.fall_penalty)
+        check_number("terrain_roughness", self.terrain_roughness, low=0.0)
+        check_int("frame_skip", self.frame_skip, low=1)
+        if self.contact_flag not in CONTACT_FLAGS:
+            raise ValueError(
+                f"contact_flag must be one of {CONTACT_FLAGS}, got {self.contact_flag!r}"
+            )
+
+    @property
+    def weights(self) -> RewardWeights:
+        return RewardWeights(
+            self.forward_reward_weight,
+            self.angle_penalty_weight,
+            self.ctrl_cost_weight,
+            self.fall_penalty,
+        )
+
+
+TASK_KEYWORDS = tuple(f.name for f in fields(TaskOptions))
+
+
+def check_bool(name: str, value: Any) -> None:
+    # A non-empty string is truthy, so hardcore="no" would silently mean True.
+    if not isinstance(value, bool | np.bool_):
+        raise ValueError(f"{name} must be True or False, got {value!r}")
+
+
+def check_number(name: str, value: Any, low: float | None = None) -> None:
+    if isinstance(value, bool) or not isinstance(value, Real) or not math.isfinite(value):
+        raise ValueError(f"{name} must be a finite number, got {value!r}")
+    if low is not None and value < low:
+        raise ValueError(f"{name} must be >= {low}, got {value!r}")
+
+
+def check_int(name: str, value: Any, low: int) -> None:
+    if isinstance(value, bool) or not isinstance(value, Integral) or value < low:
+        raise ValueError(f"{name} must be an integer >= {low}, got {value!r}")
+
+
+def check_push(push: Any) -> float | None:
+    """A reset's ``push`` option: None (Box2D's random draw) or a number in Box2D's range."""
+    if push is None:
+        return None
+    check_number("reset option 'push'", push)
+    if abs(push) > INITIAL_RANDOM:
+        raise ValueError(
+            f"reset option 'push' must be in [-{INITIAL_RANDOM:g}, {INITIAL_RANDOM:g}] (Box2D's "
+            f"range, where the start state is tabulated), got {push!r}"
+        )
+    return float(push)
+
+
+def check_reset_options(options: dict | None, hardcore: bool, n: int | None = None):
+    """``(push, terrains)`` from a reset's options. ``terrains`` is None (draw every course) or,
+    for ``n`` envs (None: the single env), one ``Terrain`` or None per env."""
+    options = {} if options is None else options
+    if not isinstance(options, dict):
+        raise ValueError(f"reset options must be a dict or None, got {type(options).__name__}")
+    unknown = set(options) - set(RESET_OPTIONS)
+    if unknown:
+        raise ValueError(
+            f"unknown reset option(s) {sorted(unknown)}; the options are {list(RESET_OPTIONS)}"
+        )
+    push = check_push(options.get("push"))
+    given = options.get("terrain")
+    if given is None:
+        return push, None
+    if n is None:
+        given = [given]
+    elif not isinstance(given, list | tuple) or len(given) != n:
+        raise ValueError(
+            f"reset option 'terrain' of a vector env must be a list of {n} courses (or None "
+            f"for a drawn one), got {type(given).__name__}"
+        )
+    terrains = [None if t is None else _checked_terrain(t, hardcore) for t in given]
+    return push, terrains
+
+
+def _checked_terrain(value: Any, hardcore: bool) -> Terrain:
+    terrain = terrain_from(value, "reset option 'terrain'")
+    if len(terrain.boxes) and not hardcore:
+        raise ValueError(
+            f"reset option 'terrain' has {len(terrain.boxes)} obstacle boxes, but this env was "
+            "made without hardcore=True and has no room for them"
+        )
+    return terrain

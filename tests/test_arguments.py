@@ -1,0 +1,160 @@
+"""Bad input to every public entry point: a ValueError (or one CLI line) naming what was wrong,
+and nothing half-made. Also the terrain capture and replay that reset's options allow."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+from agents.cli import main as agents_main
+from bipedal_mj.terrain import load_terrain
+
+BAD_KEYWORDS = [
+    ("terrain_roughness", float("nan"), "terrain_roughness must be a finite number"),
+    ("terrain_roughness", -0.5, "terrain_roughness must be >= 0"),
+    ("hardcore", "no", "hardcore must be True or False"),
+    ("fall_penalty", "a", "fall_penalty must be a finite number"),
+    ("ctrl_cost_weight", float("nan"), "ctrl_cost_weight must be a finite number"),
+    ("forward_reward_weight", float("inf"), "forward_reward_weight must be a finite number"),
+    ("angle_penalty_weight", None, "angle_penalty_weight must be a finite number"),
+    ("frame_skip", 0, "frame_skip must be an integer >= 1"),
+    ("frame_skip", 2.5, "frame_skip must be an integer >= 1"),
+    ("contact_flag", "sometimes", "contact_flag must be one of"),
+]
+
+
+@pytest.mark.parametrize("env_id", ["PlanarBiped-v0", "PlanarBipedHardcore-v0"])
+@pytest.mark.parametrize(("name", "value", "message"), BAD_KEYWORDS)
+def test_make_rejects_bad_keywords_by_name(env_id, name, value, message):
+    with pytest.raises(ValueError, match=message):
+        gym.make(env_id, **{name: value})
+    with pytest.raises(ValueError, match=message):
+        gym.make_vec(env_id, num_envs=2, **{name: value})
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"render_mode": "video"}, "render_mode must be one of"),
+        ({"width": 0}, "width must be an integer >= 1"),
+        ({"height": "tall"}, "height must be an integer >= 1"),
+        ({"draw_lidar": "yes"}, "draw_lidar must be True or False"),
+    ],
+)
+def test_single_env_rejects_bad_render_settings(kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        gym.make("PlanarBiped-v0", **kwargs)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"num_envs": 0}, "num_envs must be an integer >= 1"),
+        ({"num_envs": 2, "nthread": -1}, "nthread must be an integer >= 0"),
+        ({"num_envs": 2, "max_episode_steps": 0}, "max_episode_steps must be an integer >= 1"),
+    ],
+)
+def test_vector_env_rejects_bad_sizes(kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        gym.make_vec("PlanarBiped-v0", **kwargs)
+
+
+@pytest.mark.parametrize(
+    ("options", "message"),
+    [
+        ({"push": float("nan")}, "'push' must be a finite number"),
+        ({"push": 7.0}, r"'push' must be in \[-5, 5\]"),
+        ({"psuh": 1.0}, r"unknown reset option\(s\) \['psuh'\]; the options are"),
+        ({"terrain": 3}, "'terrain' must be a Terrain"),
+        ({"terrain": {"x": [0.0], "y": [0.0], "boxes": np.zeros((0, 4))}}, "x must be the 200"),
+        ("push", "reset options must be a dict"),
+    ],
+)
+def test_reset_rejects_bad_options_and_keeps_the_episode(options, message):
+    env = gym.make("PlanarBiped-v0")
+    obs, _ = env.reset(seed=0)
+    env.step(np.zeros(4))
+    before = env.unwrapped.task.get_state()
+    with pytest.raises(ValueError, match=message):
+        env.reset(options=options)
+    after = env.unwrapped.task.get_state()
+    np.testing.assert_array_equal(after["obs"][0], before["obs"][0])
+    env.step(np.zeros(4))  # the episode goes on
+
+
+def test_a_terrain_with_obstacles_needs_hardcore():
+    hard = gym.make("PlanarBipedHardcore-v0")
+    hard.reset(seed=0)
+    course = hard.unwrapped.terrain
+    assert len(course.boxes) > 0
+    with pytest.raises(ValueError, match="obstacle boxes, but this env was made without hardcore"):
+        gym.make("PlanarBiped-v0").reset(options={"terrain": course})
+
+
+@pytest.mark.parametrize("env_id", ["PlanarBiped-v0", "PlanarBipedHardcore-v0"])
+def test_terrain_saved_and_replayed_gives_the_same_course_and_episode(tmp_path, env_id):
+    env = gym.make(env_id)
+    env.reset(seed=7)
+    course = env.unwrapped.terrain
+    course.save(tmp_path / "course.npz")
+    actions = np.random.default_rng(0).uniform(-1, 1, (60, 4))
+
+    def play(options):
+        obs, _ = env.reset(seed=123, options=options)
+        out = [obs]
+        for a in actions:
+            out.append(env.step(a)[0])
+        return np.array(out)
+
+    replayed = load_terrain(tmp_path / "course.npz")
+    first = play({"terrain": replayed, "push": 1.5})
+    assert np.array_equal(env.unwrapped.terrain.y, course.y)
+    assert np.array_equal(env.unwrapped.terrain.boxes, course.boxes)
+    np.testing.assert_array_equal(play({"terrain": course.as_dict(), "push": 1.5}), first)
+    # Seed 123 draws another course; the replayed one is seed 7's.
+    env.reset(seed=123)
+    assert not np.array_equal(env.unwrapped.terrain.y, course.y)
+
+
+def test_vector_env_replays_each_copys_course():
+    envs = gym.make_vec("PlanarBipedHardcore-v0", num_envs=3)
+    envs.reset(seed=10)
+    courses = envs.unwrapped.terrains
+    envs.reset(seed=99, options={"terrain": [courses[2], None, courses[0]]})
+    now = envs.unwrapped.terrains
+    assert np.array_equal(now[0].y, courses[2].y) and np.array_equal(now[2].y, courses[0].y)
+    assert not np.array_equal(now[1].y, courses[1].y)  # drawn from seed 100
+    with pytest.raises(ValueError, match="must be a list of 3 courses"):
+        envs.reset(options={"terrain": courses[:2]})
+
+
+def test_load_terrain_rejects_a_file_that_is_not_a_course(tmp_path):
+    (tmp_path / "bad.npz").write_bytes(b"not a zip")
+    with pytest.raises(ValueError, match="cannot read a course"):
+        load_terrain(tmp_path / "bad.npz")
+    np.savez(tmp_path / "other.npz", a=np.zeros(3))
+    with pytest.raises(ValueError, match="keys x, y, boxes"):
+        load_terrain(tmp_path / "other.npz")
+    with pytest.raises(ValueError, match="cannot read a course"):
+        load_terrain(tmp_path / "missing.npz")
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (
+            ["evaluate", "ppo", "--env", "Pendulum-v1", "--episodes", "2"],
+            "does not fit this policy",
+        ),
+        (
+            ["evaluate", "ppo", "--env", "CartPole-v1", "--episodes", "2"],
+            "does not fit this policy",
+        ),
+        (["record", "ppo", "--out", "walk.gif"], "must end in .mp4"),
+    ],
+)
+def test_cli_answers_bad_input_with_one_line_and_exit_2(argv, message, capsys, tmp_path):
+    if argv[0] == "record":
+        argv = [*argv[:-1], str(tmp_path / argv[-1])]
+    assert agents_main(argv) == 2
+    err = capsys.readouterr().err
+    assert message in err and "Traceback" not in err and len(err.strip().splitlines()) == 1
