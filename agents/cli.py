@@ -42,7 +42,7 @@ def build_parser() -> argparse.ArgumentParser:
     t = sub.add_parser("train", help="train a PPO / PPO+ICM agent")
     t.add_argument("--algo", choices=ALGOS, default=None, help="default ppo")
     t.add_argument("--env", default=None, help="Gymnasium env id (default PlanarBiped-v0)")
-    t.add_argument("--preset", default="seed", help=f"one of {', '.join(PRESETS)}")
+    t.add_argument("--preset", default="study", help=f"one of {', '.join(PRESETS)}")
     t.add_argument(
         "--steps",
         type=_positive_int,
@@ -165,7 +165,7 @@ def cmd_train(args: argparse.Namespace) -> int:
         saved = load_checkpoint(run)["config"]
         steps = args.steps if args.steps is not None else saved["total_steps"]
         train(
-            get_preset("seed").replace(total_steps=steps),
+            get_preset("study").replace(total_steps=steps),
             run,
             resume=True,
             progress=not args.no_progress,

@@ -21,11 +21,11 @@ ICM_VARIANTS = ("forward", "pathak")
 class Config:
     """Hyperparameters of one PPO / PPO+ICM run.
 
-    How the study's numbers are read (``seed`` preset):
+    How the study's numbers are read (``study`` preset):
 
     * "batch size 1024" = ``batch_size``: 1024 transitions are collected per update, spread
       over ``num_envs`` parallel environments (``num_steps = batch_size // num_envs`` steps
-      each, 16 x 64 in the ``seed`` preset).  Advantages are computed over that batch.
+      each, 16 x 64 in the ``study`` preset).  Advantages are computed over that batch.
     * "epochs 10" = ``update_epochs``: 10 passes over those same 1024 transitions, each pass
       in a fresh random order cut into minibatches of ``minibatch_size`` (256 -> 4 minibatches
       per pass, 40 Adam steps per update for the actor and 40 for the critic).
@@ -187,10 +187,10 @@ class Config:
 
 PRESETS: dict[str, Config] = {
     # Exactly the study's table (see the Config docstring for how batch/epochs are read).
-    "seed": Config(),
+    "study": Config(),
     # Throughput preset: 4x the transitions per update with the same number of Adam steps
     # per update (4 minibatches x 10 epochs), so 4x fewer gradient steps per env step and
-    # fewer, larger inference batches.  Not yet shown to reach the seed preset's score.
+    # fewer, larger inference batches.  Not yet shown to reach the study preset's score.
     "fast": Config(num_envs=32, batch_size=4096, minibatch_size=1024),
     # The shipped ``ppo`` walker's settings: the fast preset's batches with the usual
     # long-horizon PPO settings instead of the study's (gamma 0.99, lambda 0.95, larger
@@ -218,8 +218,24 @@ PRESETS: dict[str, Config] = {
 PRESETS["solve-icm"] = dataclasses.replace(PRESETS["solve"], algo="ppo-icm", icm_eta=0.001)
 
 
+# Presets that were renamed, and their new names: an old name is refused with the new one.
+RENAMED_PRESETS = {"seed": "study"}
+
+
+def check_preset(name: str, where: str = "") -> None:
+    """UsageError unless ``name`` is a preset, naming the new name of a renamed one."""
+    prefix = f"{where}: " if where else ""
+    if name in RENAMED_PRESETS:
+        raise UsageError(f"{prefix}preset {name!r} is now called {RENAMED_PRESETS[name]!r}")
+    if name not in PRESETS:
+        raise UsageError(
+            f"{prefix}unknown preset {name!r}; choose one of {', '.join(sorted(PRESETS))}"
+        )
+
+
 def get_preset(name: str) -> Config:
-    """A fresh copy of the named preset; UsageError for an unknown name."""
+    """A fresh copy of the named preset; UsageError for an unknown or renamed name."""
+    check_preset(name)
     try:
         return dataclasses.replace(PRESETS[name])
     except KeyError:

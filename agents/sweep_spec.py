@@ -5,7 +5,7 @@ Everything here runs before Ray is imported, so a bad spec fails with one clear
 
     name: gamma                 # optional; default: the file name without .yaml
     base:                       # the config every trial starts from
-      preset: seed              # a named preset (default seed) ...
+      preset: study             # a named preset (default study) ...
       total_steps: 3000000      # ... plus fixed Config fields
     search:                     # one entry per swept Config field
       gamma: {grid: [0.9, 0.95, 0.99, 0.999]}
@@ -39,7 +39,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from agents.config import PRESETS, Config, get_preset
+from agents.config import Config, check_preset, get_preset
 from agents.errors import UsageError
 from agents.train import UPDATE_FIELDS
 
@@ -385,11 +385,8 @@ def parse_spec(raw: Any, default_name: str = "sweep") -> SweepSpec:
     if not isinstance(base_raw, dict):
         raise UsageError(f"spec base: expected a mapping of Config fields, got {base_raw!r}")
     base_raw = dict(base_raw)
-    preset = base_raw.pop("preset", "seed")
-    if preset not in PRESETS:
-        raise UsageError(
-            f"spec base.preset: unknown preset {preset!r}; choose one of {', '.join(PRESETS)}"
-        )
+    preset = base_raw.pop("preset", "study")
+    check_preset(preset, "spec base.preset")
     fixed = {}
     for key, value in base_raw.items():
         _check_field_name(key, "base")

@@ -62,7 +62,7 @@ def main() -> None:
     p.add_argument(
         "--env-threads", type=int, default=2, help="threads stepping our native vector env"
     )
-    p.add_argument("--presets", nargs="+", default=["solve", "seed"], help="our presets to run")
+    p.add_argument("--presets", nargs="+", default=["solve", "study"], help="our presets to run")
     args = p.parse_args()
     if args.steps <= 0:
         p.error("--steps must be positive")

@@ -5,7 +5,7 @@
 #   python -m agents sweep sweeps/lr_asha.yaml          # -> sweeps/lr_asha/
 name: lr_asha
 base:
-  preset: seed
+  preset: study
   total_steps: 4000000
 search:
   actor_lr: {loguniform: [2.0e-5, 1.0e-3]}

@@ -5,7 +5,7 @@
 #   python -m agents sweep sweeps/ppo_vs_icm.yaml       # -> sweeps/ppo_vs_icm/
 name: ppo_vs_icm
 base:
-  preset: seed
+  preset: study
   total_steps: 5000000
   icm_variant: forward
 search:

@@ -4,7 +4,7 @@
 #   python -m agents sweep sweeps/smoke.yaml            # -> sweeps/smoke/
 name: smoke
 base:
-  preset: seed
+  preset: study
   total_steps: 4096
   num_envs: 2
   batch_size: 512

@@ -35,7 +35,7 @@ ENV = _env_id()
 
 
 def _cfg(**changes):
-    return get_preset("seed").replace(env_id=ENV, **changes)
+    return get_preset("study").replace(env_id=ENV, **changes)
 
 
 def _params(run_dir) -> dict[str, torch.Tensor]:
@@ -316,4 +316,4 @@ def test_train_refuses_existing_run_and_bad_resume_args(trained_run, capsys):
     rc, err = _run_cli(["train", "--resume", str(trained_run), "--seed", "5"], capsys)
     assert rc == 2 and "drop --seed" in err
     with pytest.raises(UsageError):
-        get_preset("seed").replace(minibatch_size=1000).validate()
+        get_preset("study").replace(minibatch_size=1000).validate()

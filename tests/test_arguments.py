@@ -158,3 +158,12 @@ def test_cli_answers_bad_input_with_one_line_and_exit_2(argv, message, capsys, t
     assert agents_main(argv) == 2
     err = capsys.readouterr().err
     assert message in err and "Traceback" not in err and len(err.strip().splitlines()) == 1
+
+
+def test_a_renamed_preset_is_refused_with_its_new_name():
+    from agents.config import get_preset
+    from agents.errors import UsageError
+
+    with pytest.raises(UsageError, match="preset 'seed' is now called 'study'"):
+        get_preset("seed")
+    assert get_preset("study").gamma == 0.95  # the study's table

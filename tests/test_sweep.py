@@ -25,7 +25,7 @@ SWEEPS = Path(__file__).resolve().parent.parent / "sweeps"
 RAY_REASON = 'Ray Tune is not installed (pip install -e ".[sweep]")'
 YAML_REASON = 'PyYAML is not installed (pip install -e ".[sweep]")'
 TINY_BASE = {
-    "preset": "seed",
+    "preset": "study",
     "total_steps": 4096,
     "num_envs": 2,  # 2048 steps per env: every env ends at least one episode (1600 max)
     "batch_size": 512,

@@ -40,7 +40,7 @@ def section(
     steps: int,
     seeds: list[int],
     out_dir: Path,
-    preset: str = "seed",
+    preset: str = "study",
     eval_episodes: int = 10,
     log: Callable[[str], None] = print,
 ) -> tuple[str, dict]:
