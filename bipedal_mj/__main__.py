@@ -1,14 +1,11 @@
-"""Command line: ``python -m bipedal_mj record|compare``.
-
-``record --out walk.mp4 [--seed 0] [--policy heuristic]`` records one episode;
-``compare [--episodes N] [--out report/]`` writes the Box2D comparison report.
+"""Command line: ``python -m bipedal_mj record --out walk.mp4 [--seed 0] [--policy heuristic]``
+records one episode to MP4, offscreen. (The Box2D comparison is ``python -m comparison``.)
 """
 
 from __future__ import annotations
 
 import argparse
 import sys
-from pathlib import Path
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -25,22 +22,12 @@ def main(argv: list[str] | None = None) -> int:
         help="Box2D's hand-written walker (default) or uniform random actions",
     )
     rec.add_argument("--max-steps", type=int, default=None, help="stop after this many steps")
-    cmp_ = sub.add_parser("compare", help="report PlanarBiped-v0 against Box2D's walker")
-    cmp_.add_argument("--episodes", type=int, default=20, help="seeds per controller (20)")
-    cmp_.add_argument("--out", default="report", help="report directory (default: report/)")
-    cmp_.add_argument(
-        "--learning-steps", type=int, default=50_000, help="PPO steps per run; 0 skips training"
-    )
-    cmp_.add_argument("--learning-seeds", type=int, default=2, help="PPO seeds per env (2)")
-    cmp_.add_argument(
-        "--heuristic-seeds",
-        type=int,
-        default=100,
-        help="seeds of the heuristic walker's second, larger check (100; 0 skips it)",
-    )
+    # The comparison imports the agents, which the env package must not; it has its own command.
+    sub.add_parser("compare", help="moved: python -m comparison", add_help=False)
+    argv = sys.argv[1:] if argv is None else argv
+    if argv[:1] == ["compare"]:
+        parser.error("the comparison with Box2D is its own command now: python -m comparison")
     args = parser.parse_args(argv)
-    if args.command == "compare":
-        return _compare(parser, args)
 
     from bipedal_mj.record import record_video
 
@@ -60,29 +47,6 @@ def main(argv: list[str] | None = None) -> int:
             parser.error(str(err))
         raise
     print(f"wrote {args.out}: {frames} frames")
-    return 0
-
-
-def _compare(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
-    from bipedal_mj.compare.common import BOX2D_MISSING, box2d_available
-    from bipedal_mj.compare.report import CompareOptions, build_report, format_summary
-
-    if args.episodes < 1 or args.learning_steps < 0 or args.learning_seeds < 1:
-        parser.error("--episodes and --learning-seeds must be >= 1, --learning-steps >= 0")
-    if args.heuristic_seeds < 0:
-        parser.error("--heuristic-seeds must be >= 0")
-    if not box2d_available():
-        parser.error(BOX2D_MISSING)
-    opts = CompareOptions(
-        out=Path(args.out),
-        episodes=args.episodes,
-        learning_steps=args.learning_steps,
-        learning_seeds=args.learning_seeds,
-        heuristic_seeds=args.heuristic_seeds,
-    )
-    path, summary = build_report(opts)
-    print(format_summary(summary))
-    print(f"wrote {path}")
     return 0
 
 

@@ -5,9 +5,9 @@ needs in their place: how stiff and damped contacts and joint limits are (Box2D'
 solved by iteration), the contact margin that stands in for Box2D's polygon skin, joint
 armature and damping, and how hard the motors' velocity constraint is. This script finds them
 by system identification: Box2D's walker plays its heuristic walk and open-loop sequences
-(``bipedal_mj.compare.sequences``), PlanarBiped-v0 is put into Box2D's state every few steps and
+(``comparison.sequences``), PlanarBiped-v0 is put into Box2D's state every few steps and
 plays Box2D's next actions, and ``mujoco.sysid.optimize`` (MuJoCo's bounded Levenberg-Marquardt)
-minimizes the scaled prediction error (``bipedal_mj.compare.model_fit.TransitionResidual``). It
+minimizes the scaled prediction error (``comparison.model_fit.TransitionResidual``). It
 fits on ``FIT_SEQUENCES`` and reports the error on ``HELD_OUT_SEQUENCES`` (other sequences,
 other seeds) before and after.
 
@@ -31,7 +31,8 @@ from pathlib import Path
 import numpy as np
 
 import bipedal_mj  # noqa: F401  (registers PlanarBiped-v0)
-from bipedal_mj.compare.model_fit import (
+from bipedal_mj.model import model_path
+from comparison.model_fit import (
     KNOBS,
     TransitionResidual,
     as_written,
@@ -39,17 +40,16 @@ from bipedal_mj.compare.model_fit import (
     record_box2d_runs,
     write_xml,
 )
-from bipedal_mj.compare.sequences import FIT_SEQUENCES, HELD_OUT_SEQUENCES
-from bipedal_mj.model import model_path
+from comparison.sequences import FIT_SEQUENCES, HELD_OUT_SEQUENCES
 
 
 def closed_loop_checks(values: dict[str, float] | None, seeds: range = range(20)) -> dict:
     """The report's heuristic checks with the knobs at ``values`` (None: the model as it is)."""
     import gymnasium as gym
 
-    from bipedal_mj.compare.common import ENV_IDS
-    from bipedal_mj.compare.controllers import ControllerResults, heuristic_checks, run_episode
-    from bipedal_mj.compare.model_fit import apply_to_env
+    from comparison.common import ENV_IDS
+    from comparison.controllers import ControllerResults, heuristic_checks, run_episode
+    from comparison.model_fit import apply_to_env
 
     episodes = {}
     for env_id in ENV_IDS:
@@ -73,7 +73,7 @@ def main() -> None:
     parser.add_argument("--samples", type=int, default=48, help="random starts screened")
     parser.add_argument("--iters", type=int, default=15, help="optimizer iterations")
     parser.add_argument("--write", action="store_true", help="write the fit into the XML")
-    parser.add_argument("--json", default="docs/comparison/fit_model.json", help="results file")
+    parser.add_argument("--json", default="comparison/fit_model.json", help="results file")
     args = parser.parse_args()
 
     from mujoco import sysid

@@ -19,10 +19,10 @@ import gymnasium as gym
 import numpy as np
 from gymnasium.utils import seeding
 
-from bipedal_mj.compare.trajectories import box2d_state
 from bipedal_mj.constants import INITIAL_RANDOM
 from bipedal_mj.start_state import START_STATE_FILE
 from bipedal_mj.terrain import generate_terrain
+from comparison.trajectories import box2d_state
 
 
 def main() -> None:

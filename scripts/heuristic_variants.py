@@ -10,7 +10,7 @@ can be judged in one run.
 
 A stall is an episode that neither falls nor finishes: the time limit ends it short of the
 course's end (a walker slower than Box2D's, whose unfallen walks all finish). The variants
-change the env in place (``bipedal_mj.compare.model_fit``'s knobs, per-walker ``mujoco.batch``
+change the env in place (``comparison.model_fit``'s knobs, per-walker ``mujoco.batch``
 option fields); nothing is written to the model file.
 """
 
@@ -23,9 +23,9 @@ import mujoco
 import numpy as np
 
 import bipedal_mj  # noqa: F401  (registers PlanarBiped-v0)
-from bipedal_mj.compare.common import ENV_IDS
-from bipedal_mj.compare.controllers import phase_lengths, run_episode
-from bipedal_mj.compare.model_fit import apply_to_env, read_model_values
+from comparison.common import ENV_IDS
+from comparison.controllers import phase_lengths, run_episode
+from comparison.model_fit import apply_to_env, read_model_values
 
 ELLIPTIC = int(mujoco.mjtCone.mjCONE_ELLIPTIC)
 # name: (make kwargs, model_fit knob values, per-walker option fields)

@@ -12,7 +12,7 @@ HEURISTIC_SEED = 15  # a seed on which the heuristic walks past 500 steps on Pla
 
 @pytest.fixture(scope="module")
 def results():
-    from bipedal_mj.compare.controllers import run_controllers
+    from comparison.controllers import run_controllers
 
     return run_controllers([0, 1, 2], log=lambda _: None)
 
@@ -20,7 +20,7 @@ def results():
 def test_heuristic_walks_forward_without_falling_on_a_fixed_seed():
     import gymnasium as gym
 
-    from bipedal_mj.compare.controllers import run_episode
+    from comparison.controllers import run_episode
 
     env = gym.make("PlanarBiped-v0")
     episode = run_episode(env, "heuristic", seed=HEURISTIC_SEED, max_steps=500)
@@ -29,7 +29,7 @@ def test_heuristic_walks_forward_without_falling_on_a_fixed_seed():
 
 
 def test_phase_lengths_count_whole_phases_after_the_start():
-    from bipedal_mj.compare.controllers import Episode, phase_lengths
+    from comparison.controllers import Episode, phase_lengths
 
     stay, put, push = "stay_on_one_leg", "put_other_down", "push_off"
     phases = (stay,) * 12 + (put,) * 3 + (push,) * 2 + (stay,) * 5 + (put,) * 4
@@ -39,8 +39,8 @@ def test_phase_lengths_count_whole_phases_after_the_start():
 
 
 def test_observation_index_ranges_agree(results):
-    from bipedal_mj.compare.spaces import index_agrees, observation_stats
     from bipedal_mj.observation import OBS_NAMES
+    from comparison.spaces import index_agrees, observation_stats
 
     box2d = observation_stats(results, "BipedalWalker-v3")
     mujoco = observation_stats(results, "PlanarBiped-v0")
@@ -51,7 +51,7 @@ def test_observation_index_ranges_agree(results):
 
 
 def test_observations_are_equal_in_the_same_state():
-    from bipedal_mj.compare.spaces import same_state_gaps
+    from comparison.spaces import same_state_gaps
 
     assert same_state_gaps([0, 1, 2]).max() < 1e-4
 
@@ -65,7 +65,7 @@ def test_same_random_actions_and_fall_flags_on_both(results):
 
 
 def test_report_is_written_and_names_every_section(tmp_path):
-    from bipedal_mj.compare.report import SECTIONS, CompareOptions, build_report, format_summary
+    from comparison.report import SECTIONS, CompareOptions, build_report, format_summary
 
     opts = CompareOptions(
         out=tmp_path,
@@ -92,18 +92,26 @@ def test_report_is_written_and_names_every_section(tmp_path):
 
 
 def test_cli_rejects_bad_arguments(capsys):
+    from comparison.__main__ import main
+
+    with pytest.raises(SystemExit):
+        main(["--episodes", "0"])
+    assert "--episodes" in capsys.readouterr().err
+
+
+def test_the_env_packages_old_compare_command_names_the_new_one(capsys):
     from bipedal_mj.__main__ import main
 
     with pytest.raises(SystemExit):
-        main(["compare", "--episodes", "0"])
-    assert "--episodes" in capsys.readouterr().err
+        main(["compare", "--episodes", "20"])
+    assert "python -m comparison" in capsys.readouterr().err
 
 
 def test_aligned_trajectories_start_in_the_same_state():
     import gymnasium as gym
 
-    from bipedal_mj.compare.sequences import hold
-    from bipedal_mj.compare.trajectories import SIGNALS, record
+    from comparison.sequences import hold
+    from comparison.trajectories import SIGNALS, record
 
     b, m = (record(gym.make(e), 3, hold(5)) for e in ("BipedalWalker-v3", "PlanarBiped-v0"))
     for name in SIGNALS:
@@ -114,7 +122,7 @@ def test_aligned_trajectories_start_in_the_same_state():
 def test_box2d_state_put_into_planar_biped_reads_back_the_same():
     import gymnasium as gym
 
-    from bipedal_mj.compare.trajectories import (
+    from comparison.trajectories import (
         aligned_start,
         box2d_readings,
         box2d_state,
@@ -132,7 +140,7 @@ def test_box2d_state_put_into_planar_biped_reads_back_the_same():
 
 
 def test_transition_residual_prefers_the_model_to_a_wrong_one():
-    from bipedal_mj.compare.model_fit import (
+    from comparison.model_fit import (
         TransitionResidual,
         read_model_values,
         record_box2d_runs,

@@ -60,7 +60,7 @@ def test_a_box_the_hull_is_inside_is_not_seen_as_box2d_polygons_are_not():
 @requires_box2d
 @pytest.mark.parametrize("hardcore", [False, True], ids=["normal", "hardcore"])
 def test_lidar_equals_box2d_raycast_along_its_courses(hardcore):
-    from bipedal_mj.compare.lidar import TOLERANCE, lidar_agreement
+    from comparison.lidar import TOLERANCE, lidar_agreement
 
     check = lidar_agreement(hardcore, seeds=list(range(6)), per_course=100)
     assert check.positions == 6 * 100 * 2

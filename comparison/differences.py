@@ -5,13 +5,13 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from bipedal_mj.compare.common import ENV_IDS, md_table
-from bipedal_mj.compare.controllers import Check
-from bipedal_mj.compare.model_fit import KNOBS, read_model_values
 from bipedal_mj.constants import HIP_RANGE, KNEE_RANGE
 from bipedal_mj.observation import OBS_NAMES
+from comparison.common import ENV_IDS, md_table
+from comparison.controllers import Check
+from comparison.model_fit import KNOBS, read_model_values
 
-FIT_RESULTS = Path(__file__).resolve().parents[2] / "docs" / "comparison" / "fit_model.json"
+FIT_RESULTS = Path(__file__).resolve().parent / "fit_model.json"  # scripts/fit_model.py
 
 
 def _obs(stats: dict, env_id: str, name: str):

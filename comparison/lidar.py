@@ -13,10 +13,10 @@ from dataclasses import dataclass
 import gymnasium as gym
 import numpy as np
 
-from bipedal_mj.compare.common import md_table
 from bipedal_mj.constants import LIDAR_RANGE
 from bipedal_mj.lidar import RAY_ANGLES, Lidar
 from bipedal_mj.terrain import generate_terrain
+from comparison.common import md_table
 
 TOLERANCE = 1e-3  # Box2D works in float32
 HEIGHTS = (1.0, 1.8)  # above the ground under the hull: walking, and a hull high over a pit

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from bipedal_mj.compare.trajectories import BOX2D_ID, MUJOCO_ID
+from comparison.trajectories import BOX2D_ID, MUJOCO_ID
 
 ENV_IDS = (BOX2D_ID, MUJOCO_ID)
 SHORT = {BOX2D_ID: "Box2D", MUJOCO_ID: "MuJoCo"}

@@ -1,40 +1,24 @@
 """Report section 5: steps per second of both envs, single and vectorized, in the same run.
 
-Calls ``benchmarks/env_speed.py``'s ``single_env`` and ``vector_env`` (imported from the
-checkout: same wrappers, same random actions, resets included): Box2D's sync vector env
-against PlanarBiped-v0's native batched one (one thread), at the same number of envs.
+Measured by ``comparison.throughput`` as ``benchmarks/env_speed.py`` measures (same wrappers,
+same random actions, resets included): Box2D's sync vector env against PlanarBiped-v0's native
+batched one (one thread), at the same number of envs.
 """
 
 from __future__ import annotations
 
-import importlib.util
-from pathlib import Path
-
-from bipedal_mj.compare.common import ENV_IDS, SHORT, md_table
-
-BENCHMARK = Path(__file__).resolve().parents[2] / "benchmarks" / "env_speed.py"
-
-
-def _benchmark_module():
-    if not BENCHMARK.is_file():
-        return None
-    spec = importlib.util.spec_from_file_location("_env_speed", BENCHMARK)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+from comparison import throughput
+from comparison.common import ENV_IDS, SHORT, md_table
 
 
 def section(steps: int = 3000, num_envs: int = 8) -> tuple[str, dict]:
     """Markdown of section 5 and the steps per second."""
-    bench = _benchmark_module()
-    if bench is None:
-        return "Skipped: `benchmarks/env_speed.py` is not in this checkout.", {}
     modes = {ENV_IDS[0]: ("sync", {}), ENV_IDS[1]: ("vector_entry_point", {"nthread": 1})}
     rows, numbers = [], {}
     for env_id in ENV_IDS:
-        single, _ = bench.single_env(env_id, steps)  # (rate, C-only rate)
+        single, _ = throughput.single_env(env_id, steps)  # (rate, C-only rate)
         mode, kwargs = modes[env_id]
-        vec, _ = bench.vector_env(env_id, num_envs, mode, kwargs, steps)  # (rate, C-only rate)
+        vec, _ = throughput.vector_env(env_id, num_envs, mode, kwargs, steps)  # (rate, C-only rate)
         numbers[env_id] = {"single": single, "vector": vec}
         rows.append([SHORT[env_id], f"{single:.0f}", f"{vec:.0f}", f"`{mode}` {kwargs or ''}"])
     b, m = (numbers[e] for e in ENV_IDS)

@@ -16,10 +16,10 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 
-from bipedal_mj.compare.common import ENV_IDS, md_table
-from bipedal_mj.compare.sequences import named_sequences
-from bipedal_mj.compare.trajectories import Trajectory, record, rms_gap
 from bipedal_mj.constants import FPS, HIP_RANGE, KNEE_RANGE
+from comparison.common import ENV_IDS, md_table
+from comparison.sequences import named_sequences
+from comparison.trajectories import Trajectory, record, rms_gap
 
 JOINT_ANGLES = ("hip_1_angle", "knee_1_angle", "hip_2_angle", "knee_2_angle")
 GAP_SIGNALS = ("hull_angle", "hull_height", "x_velocity", *JOINT_ANGLES)
@@ -133,7 +133,7 @@ def plot(results: list[SequenceResult], out_dir: Path) -> list[str]:
 def one_step_errors(seeds: list[int], steps: int = 400) -> dict[str, tuple[float, float]]:
     """Per state quantity: (RMS error of PlanarBiped's one-step prediction from Box2D's states
     along Box2D's heuristic walk, RMS of Box2D's own change over that step)."""
-    from bipedal_mj.compare.model_fit import (
+    from comparison.model_fit import (
         STATE_SCALES,
         TransitionResidual,
         read_model_values,

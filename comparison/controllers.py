@@ -14,10 +14,10 @@ from dataclasses import dataclass, field
 import gymnasium as gym
 import numpy as np
 
-from bipedal_mj.compare.common import ENV_IDS, SHORT, Spread, fmt, md_table
-from bipedal_mj.compare.trajectories import BOX2D_ID
 from bipedal_mj.constants import FPS, INIT_X, TERRAIN_END_X
 from bipedal_mj.heuristic import HeuristicWalker
+from comparison.common import ENV_IDS, SHORT, Spread, fmt, md_table
+from comparison.trajectories import BOX2D_ID
 
 CONTROLLERS = ("zero", "random", "heuristic")
 Policy = Callable[[np.ndarray], np.ndarray]

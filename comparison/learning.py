@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from bipedal_mj.compare.common import ENV_IDS, SHORT, Spread, md_table
+from comparison.common import ENV_IDS, SHORT, Spread, md_table
 
 
 def _curve(run_dir: Path) -> tuple[np.ndarray, np.ndarray]:
@@ -47,7 +47,7 @@ def section(
     """Markdown of section 4 (chart in ``out_dir``) and its numbers; ``steps`` 0 skips it."""
     if steps <= 0:
         return (
-            "Skipped (`--learning-steps 0`). Run `python -m bipedal_mj compare "
+            "Skipped (`--learning-steps 0`). Run `python -m comparison "
             "--learning-steps 200000` to train on both envs.",
             {},
         )

@@ -1,4 +1,4 @@
-"""``python -m bipedal_mj compare``: runs every section on both envs and writes the report."""
+"""``python -m comparison``: runs every section on both envs and writes the report."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from bipedal_mj.compare import (
+from comparison import (
     controllers,
     differences,
     dynamics,
@@ -16,7 +16,7 @@ from bipedal_mj.compare import (
     spaces,
     speed,
 )
-from bipedal_mj.compare.common import BOX2D_MISSING, box2d_available, md_table
+from comparison.common import BOX2D_MISSING, box2d_available, md_table
 
 SECTIONS = (
     "1. Spaces and observations",
@@ -87,7 +87,7 @@ def build_report(
     body = [
         "# PlanarBiped-v0 (MuJoCo) against BipedalWalker-v3 (Box2D)",
         "",
-        f"Written by `python -m bipedal_mj compare --episodes {opts.episodes} "
+        f"Written by `python -m comparison --episodes {opts.episodes} "
         f"--learning-steps {opts.learning_steps} --learning-seeds {opts.learning_seeds} "
         f"--heuristic-seeds {opts.heuristic_seeds}` "
         f"in {time.perf_counter() - start:.0f} s. Every number below comes from this run.",

@@ -16,6 +16,7 @@ their gap measures that chaos more than the model.
 
 from __future__ import annotations
 
+import functools
 import math
 import re
 from dataclasses import dataclass
@@ -25,8 +26,9 @@ import gymnasium as gym
 import mujoco
 import numpy as np
 
-from bipedal_mj.compare.sequences import named_sequences
-from bipedal_mj.compare.trajectories import (
+from bipedal_mj.model import model_path
+from comparison.sequences import named_sequences
+from comparison.trajectories import (
     BOX2D_ID,
     MUJOCO_ID,
     STATE_NAMES,
@@ -35,10 +37,13 @@ from bipedal_mj.compare.trajectories import (
     box2d_state,
     mujoco_readings,
 )
-from bipedal_mj.model import model_path
 
-# Ids only: every model built from planar_biped.xml numbers the walker's parts alike.
-_NAMES_MODEL = mujoco.MjModel.from_xml_path(str(model_path()))
+
+@functools.cache
+def _names_model() -> mujoco.MjModel:
+    """Ids only: every model built from planar_biped.xml numbers the walker's parts alike."""
+    return mujoco.MjModel.from_xml_path(str(model_path()))
+
 
 # The state compared (``STATE_NAMES``), with the scale that makes one unit of residual (a
 # "typical" one-step error).
@@ -143,7 +148,7 @@ def _impedance_pair(d0: float) -> tuple[float, float]:
 
 
 def _write(field, values: dict[str, float]) -> None:
-    model = _NAMES_MODEL
+    model = _names_model()
     for name in WALKER_GEOMS:
         g = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, name)
         field("geom_solref")[g] = values["contact_timeconst"], values["contact_dampratio"]

@@ -7,9 +7,9 @@ from dataclasses import dataclass
 import gymnasium as gym
 import numpy as np
 
-from bipedal_mj.compare.common import ENV_IDS, SHORT, md_table
-from bipedal_mj.compare.controllers import ControllerResults
 from bipedal_mj.observation import OBS_NAMES
+from comparison.common import ENV_IDS, SHORT, md_table
+from comparison.controllers import ControllerResults
 
 # Meaning of each index as Box2D's bipedal_walker.py computes it (PlanarBiped-v0 copies it).
 MEANINGS = {
@@ -64,7 +64,7 @@ def index_agrees(b: IndexStats, m: IndexStats) -> bool:
 def same_state_gaps(seeds: list[int]) -> np.ndarray:
     """Per index, the largest |Box2D - MuJoCo| observation difference in the same state (the
     common start of each seed, see ``trajectories.aligned_start``): same meaning means ~0."""
-    from bipedal_mj.compare.trajectories import aligned_start
+    from comparison.trajectories import aligned_start
 
     envs = [gym.make(e) for e in ENV_IDS]
     gaps = np.zeros(len(OBS_NAMES))
