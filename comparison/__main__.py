@@ -23,6 +23,9 @@ def main(argv: list[str] | None = None) -> int:
         default=100,
         help="seeds of the heuristic walker's second, larger check (100; 0 skips it)",
     )
+    parser.add_argument(
+        "--hardcore-seeds", type=int, default=8, help="hardcore courses of section 7 (8; 0 skips)"
+    )
     args = parser.parse_args(argv)
     return _compare(parser, args)
 
@@ -33,8 +36,8 @@ def _compare(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
 
     if args.episodes < 1 or args.learning_steps < 0 or args.learning_seeds < 1:
         parser.error("--episodes and --learning-seeds must be >= 1, --learning-steps >= 0")
-    if args.heuristic_seeds < 0:
-        parser.error("--heuristic-seeds must be >= 0")
+    if args.heuristic_seeds < 0 or args.hardcore_seeds < 0:
+        parser.error("--heuristic-seeds and --hardcore-seeds must be >= 0")
     if not box2d_available():
         parser.error(BOX2D_MISSING)
     opts = CompareOptions(
@@ -43,6 +46,7 @@ def _compare(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
         learning_steps=args.learning_steps,
         learning_seeds=args.learning_seeds,
         heuristic_seeds=args.heuristic_seeds,
+        hardcore_seeds=args.hardcore_seeds,
     )
     path, summary = build_report(opts)
     print(format_summary(summary))

@@ -176,6 +176,8 @@ class Box2DRun:
     ``qpos``, ``qvel`` (steps + 1, 7) are its states in PlanarBiped's coordinates
     (``box2d_state``), ``readings`` (steps + 1, 14) the same states as ``box2d_readings`` rows, and
     ``actions`` (steps, 4) what it played; the run stops early where Box2D's episode ended.
+    ``obstacle_contacts`` (steps + 1,) has, per state, which walker parts touch a hardcore
+    obstacle (``OBSTACLE_CONTACT`` bits; always 0 on normal courses).
     """
 
     name: str
@@ -184,13 +186,41 @@ class Box2DRun:
     qvel: np.ndarray
     readings: np.ndarray
     actions: np.ndarray
+    obstacle_contacts: np.ndarray
+    hardcore: bool = False
 
 
-def record_box2d_runs(names: tuple[str, ...], seeds: range, steps: int) -> list[Box2DRun]:
+# Bits of Box2DRun.obstacle_contacts: which walker parts touch an obstacle polygon.
+OBSTACLE_CONTACT = {"hull": 1, "upper leg": 2, "lower leg": 4}
+
+
+def box2d_obstacle_contacts(env: gym.Env) -> int:
+    """Which of Box2D's walker parts touch an obstacle polygon (stump, stair, pit wall) now."""
+    import Box2D
+
+    u = env.unwrapped
+    parts = {u.hull: OBSTACLE_CONTACT["hull"]}
+    for k, leg in enumerate(u.legs):  # upper 1, lower 1, upper 2, lower 2
+        parts[leg] = OBSTACLE_CONTACT["lower leg" if k % 2 else "upper leg"]
+    bits = 0
+    for contact in u.world.contacts:
+        if not contact.touching:
+            continue
+        a, b = contact.fixtureA, contact.fixtureB
+        for mine, other in ((a, b), (b, a)):
+            obstacle = isinstance(other.shape, Box2D.b2PolygonShape) and other.body in u.terrain
+            if mine.body in parts and obstacle:
+                bits |= parts[mine.body]
+    return bits
+
+
+def record_box2d_runs(
+    names: tuple[str, ...], seeds: range, steps: int, hardcore: bool = False
+) -> list[Box2DRun]:
     """Box2D's runs of every sequence in ``names`` ("heuristic" = its closed-loop walker)."""
     from bipedal_mj.heuristic import HeuristicWalker
 
-    env = gym.make(BOX2D_ID)
+    env = gym.make(BOX2D_ID, hardcore=hardcore, max_episode_steps=max(steps, 1))
     fixed = named_sequences(steps)
     runs = []
     for name in names:
@@ -198,16 +228,29 @@ def record_box2d_runs(names: tuple[str, ...], seeds: range, steps: int) -> list[
             obs = aligned_start(env, seed)
             policy = HeuristicWalker() if name == "heuristic" else None
             states, readings, actions = [box2d_state(env)], [box2d_readings(env)], []
+            contacts = [box2d_obstacle_contacts(env) if hardcore else 0]
             for t in range(steps):
                 action = policy(obs) if policy is not None else fixed[name][t]
                 obs, _, terminated, truncated, _ = env.step(action)
                 actions.append(np.asarray(action, dtype=np.float64))
                 states.append(box2d_state(env))
                 readings.append(box2d_readings(env))
+                contacts.append(box2d_obstacle_contacts(env) if hardcore else 0)
                 if terminated or truncated:
                     break
             qpos, qvel = (np.array(part) for part in zip(*states, strict=True))
-            runs.append(Box2DRun(name, seed, qpos, qvel, np.array(readings), np.array(actions)))
+            runs.append(
+                Box2DRun(
+                    name,
+                    seed,
+                    qpos,
+                    qvel,
+                    np.array(readings),
+                    np.array(actions),
+                    np.array(contacts),
+                    hardcore,
+                )  # fmt: skip
+            )
     env.close()
     return runs
 
@@ -221,7 +264,9 @@ class TransitionResidual:
     """
 
     def __init__(self, runs: list[Box2DRun], horizon: int = 3, stride: int = 4) -> None:
-        self.env = gym.make(MUJOCO_ID)
+        hardcore = {run.hardcore for run in runs}
+        assert len(hardcore) <= 1, "runs on normal and hardcore courses need a residual each"
+        self.env = gym.make(MUJOCO_ID, hardcore=hardcore.pop() if hardcore else False)
         self.model = self.env.unwrapped.physics.model
         self.runs, self.horizon, self.stride = runs, horizon, stride
         self.evaluations = 0

@@ -11,6 +11,7 @@ from comparison import (
     controllers,
     differences,
     dynamics,
+    hardcore,
     learning,
     lidar,
     spaces,
@@ -25,6 +26,7 @@ SECTIONS = (
     "4. Learning",
     "5. Speed",
     "6. Known differences",
+    "7. Hardcore",
 )
 
 
@@ -42,6 +44,7 @@ class CompareOptions:
     eval_episodes: int = 10
     speed_steps: int = 3000
     heuristic_seeds: int = 100  # the heuristic's second, larger check (0: none)
+    hardcore_seeds: int = 8  # hardcore courses for section 7 (0: skip it)
     controllers: tuple[str, ...] = field(default=controllers.CONTROLLERS)
 
 
@@ -82,21 +85,29 @@ def build_report(
     log("5. speed")
     text5, spd = speed.section(opts.speed_steps)
     text6 = differences.section(sp, checks, dyn, spd)
+    hard = None
+    if opts.hardcore_seeds:
+        log(f"7. hardcore, {opts.hardcore_seeds} seeds")
+        hard_seeds = list(range(opts.first_seed, opts.first_seed + opts.hardcore_seeds))
+        text7, hard = hardcore.section(hard_seeds, hard_seeds)
+    else:
+        text7 = "Skipped (`--hardcore-seeds 0`)."
 
-    summary = _summary(sp, checks, dyn, learn, spd, many, lidar_checks)
+    summary = _summary(sp, checks, dyn, learn, spd, many, lidar_checks, hard)
     body = [
         "# PlanarBiped-v0 (MuJoCo) against BipedalWalker-v3 (Box2D)",
         "",
         f"Written by `python -m comparison --episodes {opts.episodes} "
         f"--learning-steps {opts.learning_steps} --learning-seeds {opts.learning_seeds} "
-        f"--heuristic-seeds {opts.heuristic_seeds}` "
+        f"--heuristic-seeds {opts.heuristic_seeds} --hardcore-seeds {opts.hardcore_seeds}` "
         f"in {time.perf_counter() - start:.0f} s. Every number below comes from this run.",
         "",
         "## Summary",
         "",
         md_table(["quantity", "Box2D", "MuJoCo", "verdict"], summary),
     ]
-    for title, text in zip(SECTIONS, (text1, text2, text3, text4, text5, text6), strict=True):
+    texts = (text1, text2, text3, text4, text5, text6, text7)
+    for title, text in zip(SECTIONS, texts, strict=True):
         body += ["", f"## {title}", "", text]
     path = out / "report.md"
     path.write_text("\n".join(body) + "\n")
@@ -111,6 +122,7 @@ def _summary(
     spd: dict,
     many: controllers.ControllerResults | None = None,
     lidar_checks: tuple[lidar.LidarAgreement, ...] | list[lidar.LidarAgreement] = (),
+    hard: dict | None = None,
 ) -> list[list[str]]:
     rows = [
         ["declared spaces", "", "", "identical" if sp["identical"] else "DIFFER"],
@@ -172,6 +184,13 @@ def _summary(
                 f"{spd[ids[1]]['single'] / spd[ids[0]]['single']:.2f}x",
             ]
         )
+    if hard is not None:
+        geo = hard["geometry"]
+        worst = max(geo.ground, geo.boxes, geo.tiles)
+        rows.append(["hardcore: largest fixture vertex gap", "", "", f"{worst:.1e}"])
+        for what in ("return", "fall", "distance"):
+            b, m = hard["heuristic"]["Box2D"][what], hard["heuristic"]["MuJoCo"][what]
+            rows.append([f"hardcore heuristic {what}", b.fmt(2), m.fmt(2), ""])
     return rows
 
 

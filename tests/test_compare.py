@@ -77,6 +77,7 @@ def test_report_is_written_and_names_every_section(tmp_path):
         eval_episodes=1,
         speed_steps=200,
         heuristic_seeds=3,
+        hardcore_seeds=2,
     )
     path, summary = build_report(opts, log=lambda _: None)
     text = path.read_text()
@@ -89,6 +90,41 @@ def test_report_is_written_and_names_every_section(tmp_path):
     assert "heuristic return" in format_summary(summary)
     assert "heuristic over 3 seeds" in format_summary(summary)
     assert "The same check over seeds 0-2" in text
+    assert "hardcore: largest fixture vertex gap" in format_summary(summary)
+    assert "lidar against Box2D's RayCast, hardcore courses" in format_summary(summary)
+
+
+def test_hardcore_fixtures_are_ours_vertex_for_vertex():
+    from comparison.hardcore import geometry_gaps
+
+    gaps = geometry_gaps(list(range(6)))
+    assert gaps.edges == 6 * 199 and gaps.polygons > 20
+    # Box2D holds its vertices in float32: a few millionths on a 90-unit course.
+    assert max(gaps.ground, gaps.boxes, gaps.tiles) < 2e-5, gaps
+
+
+def test_hardcore_time_limit_and_course_end_are_box2ds():
+    from gymnasium.envs.box2d import bipedal_walker as box2d
+
+    from comparison.hardcore import episode_end
+
+    end = episode_end()
+    assert end["mujoco_limit"] == end["box2d_limit"] == 2000
+    box2d_end = (box2d.TERRAIN_LENGTH - box2d.TERRAIN_GRASS) * box2d.TERRAIN_STEP
+    assert end["course_end"] == pytest.approx(box2d_end)
+
+
+def test_obstacle_contacts_are_found_and_predicted_one_step_at_a_time():
+    from comparison.hardcore import obstacle_one_step_errors
+
+    errors = obstacle_one_step_errors([0, 1, 2])
+    names = errors.pop("names")
+    legs = errors["lower leg on an obstacle"]
+    assert legs["steps"] > 50  # Box2D's heuristic walker meets stumps, stairs and pits
+    # From Box2D's state, one step on predicts the next state better than "no change" does.
+    for q in ("x", "y", "angle", "vx", "vy"):
+        k = names.index(q)
+        assert legs["error"][k] < 0.7 * legs["change"][k], q
 
 
 def test_cli_rejects_bad_arguments(capsys):

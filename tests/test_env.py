@@ -193,8 +193,9 @@ def test_time_limit_truncates_at_1600():
     assert steps == 1600 and trunc
 
 
-def test_reaching_the_end_terminates():
-    env = make()
+@pytest.mark.parametrize("env_id", ["PlanarBiped-v0", "PlanarBipedHardcore-v0"])
+def test_reaching_the_end_terminates(env_id):
+    env = gym.make(env_id)
     env.reset(seed=0)
     physics = env.unwrapped.physics
     physics.qpos[0, 0] = TERRAIN_END_X - INIT_X + 0.05
