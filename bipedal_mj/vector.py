@@ -155,7 +155,12 @@ class PlanarBipedVectorEnv(VectorEnv):
             if len(seed) != self.num_envs:
                 raise ValueError(f"got {len(seed)} seeds for {self.num_envs} envs")
             seeds = list(seed)
-        self._rngs = [seeding.np_random(s)[0] for s in seeds]
+        # As each env's own reset: a seed starts a new generator, None goes on with the one
+        # it has (or starts one from the OS's entropy the first time).
+        self._rngs = [
+            seeding.np_random(s)[0] if s is not None or rng is None else rng
+            for s, rng in zip(seeds, self._rngs, strict=True)
+        ]
         self._episodes[:] = 0
         obs, info = self._start_episodes(self._all, push, terrains)
         self._needs_reset = False

@@ -58,6 +58,10 @@ def test_steps_exactly_as_n_single_envs_through_resets_and_truncations():
         ended += int((a[2] | a[3]).sum())
         truncated_seen += int(a[3].sum())
     assert ended > n and truncated_seen > 0
+    # A reset without a seed goes on with each env's generator, as each single env's does.
+    obs_a, _ = ours.reset()
+    obs_b, _ = theirs.reset()
+    assert np.array_equal(obs_a, obs_b)
 
 
 def test_each_copy_has_its_own_course_and_seed():
