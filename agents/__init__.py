@@ -1,19 +1,24 @@
 """PPO and PPO+ICM agents (PyTorch) for PlanarBiped-v0 / BipedalWalker-v3.
 
 Modules, one concern each:
-    config      -- the single typed Config dataclass and the named presets
-    networks    -- actor (tanh mean + state-independent log sigma), critic, Gaussian helpers
-    normalizer  -- Welford running mean/std observation standardization with clipping
-    gae         -- generalized advantage estimation as a pure function
-    ppo         -- clipped surrogate / value losses and the K-epoch minibatch update
-    icm         -- curiosity: the study's forward model and the full Pathak et al. ICM
-    vecenv      -- the one factory that builds the vector env (swap point for a native one)
-    rollout     -- preallocated rollout buffer and batched-inference collection
-    checkpoint  -- atomic save / validated load (CheckpointError)
-    train       -- the training loop (TensorBoard, CSV logs, progress bar, resume)
-    evaluate    -- the study's test table
-    plot        -- the study's training figures as PNG
-    cli         -- `python -m agents train|evaluate|record|plot|demo`
+    config       -- the single typed Config dataclass and the named presets
+    config_flags -- every Config field as a `train` command-line flag
+    networks     -- actor (tanh mean + state-independent log sigma), critic, Gaussian helpers
+    normalizer   -- Welford running mean/std observation standardization with clipping
+    gae          -- generalized advantage estimation as a pure function
+    ppo          -- clipped surrogate / value losses and the K-epoch minibatch update
+    icm          -- curiosity: the study's forward model and the full Pathak et al. ICM
+    agent        -- what learns (networks, statistics, optimizers) and its state
+    vecenv       -- the vector env of a run: PlanarBiped's native one, or a SyncVectorEnv
+    rollout      -- preallocated rollout buffer and batched-inference collection
+    checkpoint   -- atomic save / validated load (CheckpointError)
+    run_log      -- a run's CSV and TensorBoard logs
+    train        -- a training run as an object (Run) and the loop that drives it (resume)
+    evaluate     -- the study's test table
+    record       -- a headless MP4 of a policy
+    plot         -- the study's training figures as PNG
+    sweep_spec, spec_values, sweep, sweep_summary -- Ray Tune sweeps: spec, run, summary
+    cli          -- `python -m agents train|evaluate|record|plot|demo|sweep|export`
 """
 
 from agents.config import PRESETS, Config, get_preset

@@ -11,28 +11,9 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-from agents.config import ALGOS, ICM_VARIANTS, PRESETS
+from agents.config import ALGOS, PRESETS
+from agents.config_flags import add_config_flags, config_changes, flag, positive_int
 from agents.errors import AgentsError, UsageError
-
-
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
-    if value <= 0:
-        raise argparse.ArgumentTypeError(f"must be positive, got {value}")
-    return value
-
-
-def _non_negative_float(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"must be >= 0, got {value}")
-    return value
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -40,31 +21,8 @@ def build_parser() -> argparse.ArgumentParser:
     sub = p.add_subparsers(dest="command", required=True)
 
     t = sub.add_parser("train", help="train a PPO / PPO+ICM agent")
-    t.add_argument("--algo", choices=ALGOS, default=None, help="default ppo")
-    t.add_argument("--env", default=None, help="Gymnasium env id (default PlanarBiped-v0)")
     t.add_argument("--preset", default="study", help=f"one of {', '.join(PRESETS)}")
-    t.add_argument(
-        "--steps",
-        type=_positive_int,
-        default=None,
-        help="total env steps (default: the preset's; with --resume: new total)",
-    )
-    t.add_argument("--seed", type=int, default=None)
-    t.add_argument("--num-envs", type=_positive_int, default=None)
-    t.add_argument(
-        "--icm-variant",
-        choices=ICM_VARIANTS,
-        default=None,
-        help="ppo-icm only: forward (the study's) or pathak (full ICM)",
-    )
-    t.add_argument("--torch-threads", type=_positive_int, default=None)
-    t.add_argument(
-        "--checkpoint-every",
-        type=_non_negative_float,
-        default=None,
-        metavar="SECONDS",
-        help="periodic checkpoint interval (default 60)",
-    )
+    add_config_flags(t)
     t.add_argument("--out", default=None, help="run directory (default runs/ALGO_ENV_seedS)")
     t.add_argument(
         "--resume",
@@ -76,12 +34,12 @@ def build_parser() -> argparse.ArgumentParser:
 
     e = sub.add_parser("evaluate", help="the study's test table for a checkpoint")
     e.add_argument("checkpoint", help="checkpoint file or run directory")
-    e.add_argument("--episodes", type=_positive_int, default=1000)
+    e.add_argument("--episodes", type=positive_int, default=1000)
     e.add_argument(
         "--stochastic", action="store_true", help="sample actions (default: mean action)"
     )
     e.add_argument("--seed", type=int, default=1000)
-    e.add_argument("--num-envs", type=_positive_int, default=16)
+    e.add_argument("--num-envs", type=positive_int, default=16)
     e.add_argument("--env", default=None, help="evaluate on another env with the same spaces")
     e.add_argument("--json", default=None, metavar="PATH", help="also write results as JSON")
 
@@ -89,14 +47,14 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("checkpoint", help="checkpoint file or run directory")
     r.add_argument("--out", default="walk.mp4")
     r.add_argument("--seed", type=int, default=0)
-    r.add_argument("--max-steps", type=_positive_int, default=None)
+    r.add_argument("--max-steps", type=positive_int, default=None)
     r.add_argument("--stochastic", action="store_true")
     r.add_argument("--env", default=None)
 
     pl = sub.add_parser("plot", help="training figures of one or more runs as PNG")
     pl.add_argument("runs", nargs="+", help="run directories")
     pl.add_argument("--out", default="training.png")
-    pl.add_argument("--smooth", type=_positive_int, default=100, help="window in episodes")
+    pl.add_argument("--smooth", type=positive_int, default=100, help="window in episodes")
 
     d = sub.add_parser(
         "demo", help="the shipped walker's table and video, then a short new training run's"
@@ -104,8 +62,8 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("--preset", default="solve", help="preset of the new run (default solve)")
     d.add_argument("--algo", choices=ALGOS, default=None, help="default: the preset's (ppo)")
     d.add_argument("--env", default="PlanarBiped-v0")
-    d.add_argument("--steps", type=_positive_int, default=200_000)
-    d.add_argument("--episodes", type=_positive_int, default=100)
+    d.add_argument("--steps", type=positive_int, default=200_000)
+    d.add_argument("--episodes", type=positive_int, default=100)
     d.add_argument("--seed", type=int, default=0)
     d.add_argument("--out", default="runs/demo")
     d.add_argument("--video", default=None, help="default OUT/walk.mp4")
@@ -120,7 +78,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sw.add_argument(
         "--num-cpus",
-        type=_positive_int,
+        type=positive_int,
         default=None,
         help="CPUs of the local Ray (default: the cores available)",
     )
@@ -134,56 +92,23 @@ def build_parser() -> argparse.ArgumentParser:
 
 def cmd_train(args: argparse.Namespace) -> int:
     from agents.config import get_preset
-    from agents.train import train
+    from agents.train import resume, train
     from agents.vecenv import check_env_id
 
+    changes = config_changes(args)
     if args.resume is not None:
-        run = Path(args.resume)
-        fixed = [
-            name
-            for name in (
-                "algo",
-                "env",
-                "seed",
-                "num_envs",
-                "icm_variant",
-                "torch_threads",
-                "checkpoint_every",
-                "out",
-            )
-            if getattr(args, name) is not None
-        ]
+        fixed = [flag(name) for name in changes if name != "total_steps"]
+        if args.out is not None:
+            fixed.append("--out")
         if fixed:
-            raise UsageError(
-                f"--resume continues the saved config; drop "
-                f"{', '.join('--' + n.replace('_', '-') for n in fixed)}"
-            )
+            raise UsageError(f"--resume continues the saved config; drop {', '.join(fixed)}")
+        run = Path(args.resume)
         if not run.is_dir():
             raise UsageError(f"--resume: no run directory {run}")
-        from agents.checkpoint import load_checkpoint
-
-        saved = load_checkpoint(run)["config"]
-        steps = args.steps if args.steps is not None else saved["total_steps"]
-        train(
-            get_preset("study").replace(total_steps=steps),
-            run,
-            resume=True,
-            progress=not args.no_progress,
-        )
+        resume(run, changes.get("total_steps"), progress=not args.no_progress)
         return 0
 
-    cfg = get_preset(args.preset)
-    changes = {
-        "algo": args.algo,
-        "env_id": args.env,
-        "total_steps": args.steps,
-        "seed": args.seed,
-        "num_envs": args.num_envs,
-        "icm_variant": args.icm_variant,
-        "torch_threads": args.torch_threads,
-        "checkpoint_every": args.checkpoint_every,
-    }
-    cfg = cfg.replace(**{k: v for k, v in changes.items() if v is not None}).validate()
+    cfg = get_preset(args.preset).replace(**changes).validate()
     check_env_id(cfg.env_id)
     out = Path(args.out or f"runs/{cfg.algo}_{cfg.env_id}_seed{cfg.seed}")
     train(cfg, out, progress=not args.no_progress)

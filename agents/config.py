@@ -15,6 +15,16 @@ from agents.errors import UsageError
 
 ALGOS = ("ppo", "ppo-icm")
 ICM_VARIANTS = ("forward", "pathak")
+POSITIVE_INT_FIELDS = (
+    "total_steps",
+    "num_envs",
+    "batch_size",
+    "minibatch_size",
+    "update_epochs",
+    "torch_threads",
+    "env_threads",
+    "icm_feature_dim",
+)
 
 
 @dataclass
@@ -138,16 +148,7 @@ class Config:
             raise UsageError(
                 f"unknown icm_variant {self.icm_variant!r}; choose one of {', '.join(ICM_VARIANTS)}"
             )
-        for name in (
-            "total_steps",
-            "num_envs",
-            "batch_size",
-            "minibatch_size",
-            "update_epochs",
-            "torch_threads",
-            "env_threads",
-            "icm_feature_dim",
-        ):
+        for name in POSITIVE_INT_FIELDS:
             value = getattr(self, name)
             if not isinstance(value, int) or value <= 0:
                 raise UsageError(f"{name} must be a positive integer, got {value!r}")

@@ -45,10 +45,6 @@ class RunningNormalizer:
         b_m2 = ((batch - b_mean) ** 2).sum(0)
         self._merge(n, b_mean, b_m2)
 
-    def merge(self, other: RunningNormalizer) -> None:
-        """Fold another normalizer's statistics into this one."""
-        self._merge(other.count, other.mean, other.m2)
-
     def _merge(self, n: int, b_mean: np.ndarray, b_m2: np.ndarray) -> None:
         if n == 0:
             return

@@ -11,6 +11,7 @@ import torch
 
 from agents.networks import Actor, Critic
 from agents.normalizer import RunningNormalizer
+from agents.ppo import Batch
 from agents.vecenv import fell
 
 
@@ -45,6 +46,19 @@ class RolloutBuffer:
         """Zero-copy (T*N, ...) torch view of one array."""
         arr = getattr(self, name)
         return torch.from_numpy(arr.reshape(-1, *arr.shape[2:]))
+
+    def batch(self, advantages: np.ndarray, returns: np.ndarray) -> Batch:
+        """The update's transitions, flattened (zero-copy), with their (T, N) advantages and
+        returns."""
+        return Batch(
+            obs=self.flat("obs"),
+            actions=self.flat("actions"),
+            mu_old=self.flat("mu"),
+            log_std_old=self.flat("log_std"),
+            advantages=torch.from_numpy(advantages.reshape(-1)),
+            returns=torch.from_numpy(returns.reshape(-1)),
+            next_obs=self.flat("next_obs"),
+        )
 
 
 @dataclass

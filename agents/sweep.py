@@ -41,34 +41,15 @@ import os
 import re
 import shutil
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from agents.checkpoint import CHECKPOINT_NAME
 from agents.config import Config
 from agents.errors import UsageError
-from agents.sweep_spec import (
-    INSTALL_HINT,
-    REPORTED_METRICS,
-    Search,
-    SweepSpec,
-    coerce_field,
-    load_spec,
-)
-from agents.sweep_summary import (
-    TRIAL_COLUMNS_AFTER,
-    TRIAL_COLUMNS_BEFORE,
-    TrialRecord,
-    format_value,
-    group_rows,
-    markdown_table,
-    plot_curves,
-    run_steps,
-    sort_rows,
-    trial_row,
-    write_csv,
-)
+from agents.spec_values import coerce_field
+from agents.sweep_spec import INSTALL_HINT, REPORTED_METRICS, Search, SweepSpec, load_spec
+from agents.sweep_summary import SweepResult, TrialRecord, format_value, run_steps, summarize
 
 TUNE_DIR = "tune"
 RUNS_DIR = "runs"
@@ -246,36 +227,6 @@ def _init_ray(
     return True
 
 
-@dataclass
-class SweepResult:
-    """What a sweep left: per-trial records and rows, group rows and the files written."""
-
-    out_dir: Path
-    records: list[TrialRecord]
-    rows: list[dict[str, Any]]
-    groups: list[dict[str, Any]]
-    summary_csv: Path
-    groups_csv: Path | None
-    chart: Path
-    table: str
-    num_trials: int
-    """Trials in the whole sweep (some may not have started yet)."""
-
-    def count(self, status: str) -> int:
-        """Trials with this status (``done``, ``stopped early``, ``unfinished``, ``error``)."""
-        return sum(r.status == status for r in self.records)
-
-    @property
-    def finished(self) -> int:
-        """Trials that ran to their end or were stopped by the scheduler."""
-        return self.count("done") + self.count("stopped early")
-
-    @property
-    def complete(self) -> bool:
-        """Every trial of the sweep finished (none unfinished, errored or not started)."""
-        return self.finished == self.num_trials
-
-
 def _records(tune: Any, spec: SweepSpec, out_dir: Path) -> list[TrialRecord]:
     analysis = tune.ExperimentAnalysis(str(out_dir / TUNE_DIR))
     records = []
@@ -294,33 +245,6 @@ def _records(tune: Any, spec: SweepSpec, out_dir: Path) -> list[TrialRecord]:
             status = "unfinished"
         records.append(TrialRecord(trial.trial_id, status, params, run_dir, total))
     return records
-
-
-def summarize(
-    spec: SweepSpec, out_dir: Path, records: Sequence[TrialRecord], log: Callable[[str], None]
-) -> SweepResult:
-    """Write summary.csv (+ groups.csv) and curves.png for these trials; print the tables."""
-    keys = list(spec.search)
-    rows = sort_rows([trial_row(r, out_dir) for r in records], "best_avg100")
-    columns = [*TRIAL_COLUMNS_BEFORE, *keys, *TRIAL_COLUMNS_AFTER]
-    summary_csv = write_csv(rows, columns, out_dir / "summary.csv")
-    table = markdown_table(rows, columns)
-    groups = group_rows(rows, keys)
-    groups_csv = None
-    if groups:
-        groups = sort_rows(groups, "best_avg100_mean")
-        gcols = list(groups[0])
-        groups_csv = write_csv(groups, gcols, out_dir / "groups.csv")
-        table += "\n\nSame config, other seed (or repeat), aggregated:\n\n" + markdown_table(
-            groups, gcols
-        )
-    chart = plot_curves(records, keys, out_dir / "curves.png")
-    log(table)
-    log(f"wrote {summary_csv}" + (f", {groups_csv}" if groups_csv else "") + f" and {chart}")
-    log(f"TensorBoard of all trials: tensorboard --logdir {out_dir / RUNS_DIR}")
-    return SweepResult(
-        out_dir, list(records), rows, groups, summary_csv, groups_csv, chart, table, spec.num_trials
-    )
 
 
 def run_sweep(
@@ -394,7 +318,7 @@ def run_sweep(
     finally:
         if started:
             ray.shutdown()
-    result = summarize(spec, out_dir, records, log)
+    result = summarize(spec, out_dir, records, log, out_dir / RUNS_DIR)
     if not result.complete:
         log(
             f"{result.finished} of {spec.num_trials} trials finished "

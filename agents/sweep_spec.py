@@ -29,11 +29,9 @@ would.  ``grid`` and ``choice`` work for every field (lists for tuple fields suc
 from __future__ import annotations
 
 import dataclasses
-import difflib
 import itertools
 import math
 import re
-import types
 import typing
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -41,7 +39,15 @@ from typing import Any
 
 from agents.config import Config, check_preset, get_preset
 from agents.errors import UsageError
-from agents.train import UPDATE_FIELDS
+from agents.run_log import UPDATE_FIELDS
+from agents.spec_values import (
+    check_field_name,
+    check_keys,
+    coerce_field,
+    float_value,
+    int_value,
+    suggest,
+)
 
 INSTALL_HINT = 'install the sweep extra: pip install -e ".[sweep]" (Ray Tune and PyYAML)'
 SEARCH_KINDS = ("grid", "choice", "uniform", "loguniform")
@@ -60,8 +66,6 @@ REPORTED_METRICS = ("return_mean_100",) + tuple(
 )
 MAX_CHECKED_COMBINATIONS = 20_000
 _NAME_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]*$")
-_FIELDS = {f.name: f for f in dataclasses.fields(Config)}
-_HINTS = typing.get_type_hints(Config)
 
 
 @dataclass(frozen=True)
@@ -131,14 +135,6 @@ class SweepSpec:
             for batch in self.values_of("batch_size")
         )
 
-    def trial_config(self, params: dict[str, Any]) -> Config:
-        """The Config of the trial with these searched values (checked)."""
-        unknown = set(params) - set(self.search)
-        if unknown:
-            raise UsageError(f"not a searched field: {', '.join(sorted(unknown))}")
-        values = {k: coerce_field(k, v, f"trial {k}") for k, v in params.items()}
-        return self.base.replace(**values).validate()
-
     def to_dict(self) -> dict[str, Any]:
         """Normalized, JSON-friendly form (saved with the sweep and compared on resume)."""
         return {
@@ -203,83 +199,6 @@ def load_spec(path: str | Path) -> SweepSpec:
     return parse_spec(raw, default_name=path.stem)
 
 
-def _suggest(name: str, options: typing.Iterable[str]) -> str:
-    close = difflib.get_close_matches(name, list(options), n=1)
-    return f" (did you mean {close[0]!r}?)" if close else ""
-
-
-def _check_keys(d: dict[str, Any], allowed: typing.Iterable[str], where: str) -> None:
-    allowed = list(allowed)
-    for key in d:
-        if key not in allowed:
-            raise UsageError(
-                f"spec {where}: unknown key {key!r}{_suggest(str(key), allowed)}; "
-                f"allowed: {', '.join(allowed)}"
-            )
-
-
-def _check_field_name(name: Any, where: str) -> str:
-    if not isinstance(name, str) or name not in _FIELDS:
-        raise UsageError(
-            f"spec {where}: unknown Config field {name!r}{_suggest(str(name), _FIELDS)}"
-        )
-    return name
-
-
-def _int(value: Any, where: str, minimum: int | None = None) -> int:
-    if isinstance(value, float) and value.is_integer():
-        value = int(value)
-    if isinstance(value, bool) or not isinstance(value, int):
-        raise UsageError(f"spec {where}: expected an integer, got {value!r}")
-    if minimum is not None and value < minimum:
-        raise UsageError(f"spec {where}: must be >= {minimum}, got {value}")
-    return value
-
-
-def _float(value: Any, where: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float):
-        raise UsageError(f"spec {where}: expected a number, got {value!r}")
-    value = float(value)
-    if not math.isfinite(value):
-        raise UsageError(f"spec {where}: must be finite, got {value}")
-    return value
-
-
-def coerce_field(name: str, value: Any, where: str) -> Any:
-    """``value`` as the type of Config field ``name``; UsageError if it cannot be one.
-
-    Integral floats are accepted for int fields (``5e6``), ints for float fields, lists of
-    positive ints for tuple fields (layer widths), ``null`` where the field is optional.
-    """
-    hint = _HINTS[name]
-    args = typing.get_args(hint)
-    if typing.get_origin(hint) in (typing.Union, types.UnionType):
-        if value is None and type(None) in args:
-            return None
-        (hint,) = (a for a in args if a is not type(None))
-        args = typing.get_args(hint)
-    if hint is bool:
-        if not isinstance(value, bool):
-            raise UsageError(f"spec {where}: expected true or false, got {value!r}")
-        return value
-    if hint is int:
-        return _int(value, where)
-    if hint is float:
-        value = _float(value, where)
-        if name.endswith("_lr") and value <= 0:
-            raise UsageError(f"spec {where}: a learning rate must be > 0, got {value}")
-        return value
-    if hint is str:
-        if not isinstance(value, str):
-            raise UsageError(f"spec {where}: expected a string, got {value!r}")
-        return value
-    if typing.get_origin(hint) is tuple and args[-1] is Ellipsis:
-        if not isinstance(value, list | tuple) or not value:
-            raise UsageError(f"spec {where}: expected a list of positive integers, got {value!r}")
-        return tuple(_int(v, where, minimum=1) for v in value)
-    raise UsageError(f"spec {where}: field type {hint} is not supported in sweeps")
-
-
 def _parse_search(name: str, entry: Any) -> Search:
     where = f"search.{name}"
     if not isinstance(entry, dict) or len(entry) != 1:
@@ -290,7 +209,7 @@ def _parse_search(name: str, entry: Any) -> Search:
     ((kind, values),) = entry.items()
     if kind not in SEARCH_KINDS:
         raise UsageError(
-            f"spec {where}: unknown search {kind!r}{_suggest(str(kind), SEARCH_KINDS)}; "
+            f"spec {where}: unknown search {kind!r}{suggest(str(kind), SEARCH_KINDS)}; "
             f"choose one of {', '.join(SEARCH_KINDS)}"
         )
     if not isinstance(values, list) or not values:
@@ -298,10 +217,10 @@ def _parse_search(name: str, entry: Any) -> Search:
     if kind in ("grid", "choice"):
         coerced = tuple(coerce_field(name, v, f"{where}.{kind}[{i}]") for i, v in enumerate(values))
         return Search(kind, coerced)
-    if _HINTS[name] is not float:
+    hint = typing.get_type_hints(Config)[name]
+    if hint is not float:
         raise UsageError(
-            f"spec {where}: {kind} needs a float field; {name} is {_HINTS[name]}, "
-            "use grid or choice"
+            f"spec {where}: {kind} needs a float field; {name} is {hint}, use grid or choice"
         )
     if len(values) != 2:
         raise UsageError(f"spec {where}.{kind}: expected [low, high], got {values!r}")
@@ -344,10 +263,10 @@ def _parse_scheduler(raw: Any, max_t: int) -> SchedulerSpec | None:
         raise UsageError(
             f"spec scheduler.type: expected one of {', '.join(SCHEDULERS)}, got {kind!r}"
         )
-    _check_keys(raw, SCHEDULER_KEYS[kind], "scheduler")
+    check_keys(raw, SCHEDULER_KEYS[kind], "scheduler")
     metric = raw.get("metric", "return_mean_100")
     if metric not in REPORTED_METRICS:
-        hint = _suggest(str(metric), REPORTED_METRICS)
+        hint = suggest(str(metric), REPORTED_METRICS)
         raise UsageError(
             f"spec scheduler.metric: {metric!r} is not reported{hint}; "
             f"choose one of {', '.join(REPORTED_METRICS)}"
@@ -355,16 +274,16 @@ def _parse_scheduler(raw: Any, max_t: int) -> SchedulerSpec | None:
     mode = raw.get("mode", "max")
     if mode not in ("max", "min"):
         raise UsageError(f"spec scheduler.mode: expected max or min, got {mode!r}")
-    grace = _int(raw.get("grace_period", max(max_t // 10, 1)), "scheduler.grace_period", 1)
+    grace = int_value(raw.get("grace_period", max(max_t // 10, 1)), "scheduler.grace_period", 1)
     if grace >= max_t:
         raise UsageError(
             f"spec scheduler.grace_period ({grace} env steps) must be below the trials' "
             f"total_steps ({max_t}); no trial could be stopped early"
         )
-    rf = _float(raw.get("reduction_factor", 3.0), "scheduler.reduction_factor")
+    rf = float_value(raw.get("reduction_factor", 3.0), "scheduler.reduction_factor")
     if rf <= 1:
         raise UsageError(f"spec scheduler.reduction_factor must be > 1, got {rf}")
-    min_samples = _int(raw.get("min_samples_required", 3), "scheduler.min_samples_required", 1)
+    min_samples = int_value(raw.get("min_samples_required", 3), "scheduler.min_samples_required", 1)
     return SchedulerSpec(kind, metric, mode, grace, rf, min_samples)
 
 
@@ -376,7 +295,7 @@ def parse_spec(raw: Any, default_name: str = "sweep") -> SweepSpec:
     """
     if not isinstance(raw, dict):
         raise UsageError(f"spec: expected a mapping at the top level, got {type(raw).__name__}")
-    _check_keys(raw, TOP_LEVEL_KEYS, "top level")
+    check_keys(raw, TOP_LEVEL_KEYS, "top level")
     name = raw.get("name", default_name)
     if not isinstance(name, str) or not _NAME_RE.match(name):
         raise UsageError(f"spec name: letters, digits, '.', '_', '-' only, got {name!r}")
@@ -389,7 +308,7 @@ def parse_spec(raw: Any, default_name: str = "sweep") -> SweepSpec:
     check_preset(preset, "spec base.preset")
     fixed = {}
     for key, value in base_raw.items():
-        _check_field_name(key, "base")
+        check_field_name(key, "base")
         if isinstance(value, dict):
             raise UsageError(
                 f"spec base.{key}: base fields take one value; put searches under search:"
@@ -401,21 +320,21 @@ def parse_spec(raw: Any, default_name: str = "sweep") -> SweepSpec:
         raise UsageError(f"spec search: expected a mapping of Config fields, got {search_raw!r}")
     search = {}
     for key, entry in search_raw.items():
-        _check_field_name(key, "search")
+        check_field_name(key, "search")
         if key in fixed:
             raise UsageError(f"spec: {key} is both fixed in base and searched")
         search[key] = _parse_search(key, entry)
 
-    num_samples = _int(raw.get("num_samples", 1), "num_samples", 1)
-    search_seed = _int(raw.get("search_seed", 0), "search_seed", 0)
+    num_samples = int_value(raw.get("num_samples", 1), "num_samples", 1)
+    search_seed = int_value(raw.get("search_seed", 0), "search_seed", 0)
 
     res = raw.get("resources") or {}
     if not isinstance(res, dict):
         raise UsageError(f"spec resources: expected a mapping, got {res!r}")
-    _check_keys(res, RESOURCE_KEYS, "resources")
+    check_keys(res, RESOURCE_KEYS, "resources")
     max_concurrent = res.get("max_concurrent")
     if max_concurrent is not None:
-        max_concurrent = _int(max_concurrent, "resources.max_concurrent", 1)
+        max_concurrent = int_value(max_concurrent, "resources.max_concurrent", 1)
 
     spec = SweepSpec(name, preset, fixed, search, num_samples, search_seed)
     try:
@@ -428,7 +347,9 @@ def parse_spec(raw: Any, default_name: str = "sweep") -> SweepSpec:
     for env_id in sorted(set(spec.values_of("env_id"))):
         check_env_id(env_id)
     threads = max(spec.values_of("torch_threads"))
-    spec.cpus_per_trial = _int(res.get("cpus_per_trial", threads), "resources.cpus_per_trial", 1)
+    spec.cpus_per_trial = int_value(
+        res.get("cpus_per_trial", threads), "resources.cpus_per_trial", 1
+    )
     if threads > spec.cpus_per_trial:
         raise UsageError(
             f"spec: torch_threads {threads} > resources.cpus_per_trial {spec.cpus_per_trial}; "

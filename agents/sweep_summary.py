@@ -16,7 +16,7 @@ from __future__ import annotations
 import csv
 import math
 import statistics
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -25,6 +25,7 @@ import numpy as np
 
 from agents.evaluate import SOLVED_SCORE, SOLVED_WINDOW
 from agents.plot import _read, smooth
+from agents.sweep_spec import SweepSpec
 
 TRIAL_COLUMNS_BEFORE = ("trial", "status")
 TRIAL_COLUMNS_AFTER = (
@@ -239,3 +240,64 @@ def plot_curves(
     fig.savefig(out, dpi=100)
     plt.close(fig)
     return out
+
+
+@dataclass
+class SweepResult:
+    """What a sweep left: per-trial records and rows, group rows and the files written."""
+
+    out_dir: Path
+    records: list[TrialRecord]
+    rows: list[dict[str, Any]]
+    groups: list[dict[str, Any]]
+    summary_csv: Path
+    groups_csv: Path | None
+    chart: Path
+    table: str
+    num_trials: int
+    """Trials in the whole sweep (some may not have started yet)."""
+
+    def count(self, status: str) -> int:
+        """Trials with this status (``done``, ``stopped early``, ``unfinished``, ``error``)."""
+        return sum(r.status == status for r in self.records)
+
+    @property
+    def finished(self) -> int:
+        """Trials that ran to their end or were stopped by the scheduler."""
+        return self.count("done") + self.count("stopped early")
+
+    @property
+    def complete(self) -> bool:
+        """Every trial of the sweep finished (none unfinished, errored or not started)."""
+        return self.finished == self.num_trials
+
+
+def summarize(
+    spec: SweepSpec,
+    out_dir: Path,
+    records: Sequence[TrialRecord],
+    log: Callable[[str], None],
+    runs_dir: Path,
+) -> SweepResult:
+    """Write summary.csv (+ groups.csv) and curves.png for these trials; print the tables."""
+    keys = list(spec.search)
+    rows = sort_rows([trial_row(r, out_dir) for r in records], "best_avg100")
+    columns = [*TRIAL_COLUMNS_BEFORE, *keys, *TRIAL_COLUMNS_AFTER]
+    summary_csv = write_csv(rows, columns, out_dir / "summary.csv")
+    table = markdown_table(rows, columns)
+    groups = group_rows(rows, keys)
+    groups_csv = None
+    if groups:
+        groups = sort_rows(groups, "best_avg100_mean")
+        gcols = list(groups[0])
+        groups_csv = write_csv(groups, gcols, out_dir / "groups.csv")
+        table += "\n\nSame config, other seed (or repeat), aggregated:\n\n" + markdown_table(
+            groups, gcols
+        )
+    chart = plot_curves(records, keys, out_dir / "curves.png")
+    log(table)
+    log(f"wrote {summary_csv}" + (f", {groups_csv}" if groups_csv else "") + f" and {chart}")
+    log(f"TensorBoard of all trials: tensorboard --logdir {runs_dir}")
+    return SweepResult(
+        out_dir, list(records), rows, groups, summary_csv, groups_csv, chart, table, spec.num_trials
+    )

@@ -76,9 +76,7 @@ class EpisodeSeeding(gym.Wrapper):
 
     def _fresh_env(self) -> None:
         # A new instance, so the episode cannot depend on the previous ones (see module doc).
-        # An env whose reset provably rebuilds all state may opt out by setting
-        # ``reset_is_history_free = True`` on its unwrapped class (saves a rebuild per episode).
-        if self._stepped and not getattr(self.env.unwrapped, "reset_is_history_free", False):
+        if self._stepped:
             spec = self.env.spec
             self.env.close()
             self.env = gym.make(spec, disable_env_checker=True)

@@ -15,10 +15,7 @@ LIDAR_RANGE = 160 / SCALE
 N_LIDAR = 10
 INITIAL_RANDOM = 5.0
 
-HULL_POLY = [(-30, +9), (+6, +9), (+34, +1), (+34, -8), (-30, -8)]
-LEG_DOWN = -8 / SCALE
-LEG_W, LEG_H = 8 / SCALE, 34 / SCALE
-LOWER_LEG_W = 0.8 * LEG_W
+LEG_H = 34 / SCALE  # the shapes' other sizes are in envs/planar_biped.xml
 
 VIEWPORT_W = 600
 VIEWPORT_H = 400
@@ -28,7 +25,6 @@ TERRAIN_LENGTH = 200  # in steps
 TERRAIN_HEIGHT = VIEWPORT_H / SCALE / 4
 TERRAIN_GRASS = 10  # low long are grass spots, in steps
 TERRAIN_STARTPAD = 20  # in steps
-FRICTION = 2.5
 
 HIP_RANGE = (-0.8, 1.1)
 KNEE_RANGE = (-1.6, -0.1)

@@ -6,14 +6,13 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
-from gymnasium import spaces
 
 from bipedal_mj.constants import FPS
-from bipedal_mj.observation import HIGH, LOW
+from bipedal_mj.observation import observation_space
 from bipedal_mj.options import TaskOptions, check_bool, check_int, check_reset_options
 from bipedal_mj.physics import BipedPhysics
 from bipedal_mj.reward import RewardWeights
-from bipedal_mj.task import BipedTask, check_actions
+from bipedal_mj.task import ACTION_SHAPE, BipedTask, action_space, check_actions
 from bipedal_mj.terrain import Terrain
 
 
@@ -146,8 +145,8 @@ class PlanarBipedEnv(gym.Env):
         self.hardcore = hardcore
         self.physics = BipedPhysics(1, frame_skip, hardcore, contact_flag)
         self.task = BipedTask(self.physics, self.options.weights, hardcore, terrain_roughness)
-        self.action_space = spaces.Box(-1.0, 1.0, (4,), dtype=np.float32)
-        self.observation_space = spaces.Box(LOW, HIGH, dtype=np.float32)
+        self.action_space = action_space()
+        self.observation_space = observation_space()
         self._width, self._height, self._draw_lidar = width, height, draw_lidar
         self._view = None
         self._viewer = None
@@ -167,7 +166,7 @@ class PlanarBipedEnv(gym.Env):
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         if self._needs_reset:
             raise gym.error.ResetNeeded("call reset() before step()")
-        actions = check_actions(action, (4,))[None]
+        actions = check_actions(action, ACTION_SHAPE)[None]
         obs, reward, terminated, info = self.task.step(actions)
         if self.render_mode == "human":
             self.render()

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numba
 import numpy as np
+from gymnasium import spaces
 
 from bipedal_mj.constants import (
     FPS,
@@ -21,6 +22,12 @@ from bipedal_mj.physics import Readings
 OBS_SIZE = 14 + N_LIDAR
 LOW = np.array(OBS_LOW, dtype=np.float32)
 HIGH = np.array(OBS_HIGH, dtype=np.float32)
+
+
+def observation_space() -> spaces.Box:
+    """One walker's observation space, Box2D's bounds (a new object: spaces hold a generator)."""
+    return spaces.Box(LOW, HIGH, dtype=np.float32)
+
 
 # What each index means, for docs, reports and tests.
 OBS_NAMES = (

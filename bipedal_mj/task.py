@@ -9,12 +9,15 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+from gymnasium import spaces
 
 from bipedal_mj.constants import INITIAL_RANDOM, TERRAIN_END_X
 from bipedal_mj.observation import observe
 from bipedal_mj.physics import BipedPhysics
 from bipedal_mj.reward import REWARD_TERMS, RewardWeights, reward_terms
 from bipedal_mj.terrain import Terrain, generate_terrain
+
+ACTION_SHAPE = (4,)  # hip 1, knee 1, hip 2, knee 2
 
 
 class BipedTask:
@@ -113,6 +116,12 @@ class BipedTask:
         obs = observe(readings, self.physics.leg_contacts[ids], self.lidar[ids])
         self.last_obs[ids] = obs
         return obs, readings
+
+
+def action_space() -> spaces.Box:
+    """One walker's action space: the 4 motors in [-1, 1] (a new object, as spaces hold a
+    generator)."""
+    return spaces.Box(-1.0, 1.0, ACTION_SHAPE, dtype=np.float32)
 
 
 def check_actions(actions: Any, shape: tuple[int, ...]) -> np.ndarray:

@@ -20,11 +20,11 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from bipedal_mj.constants import FPS
-from bipedal_mj.observation import HIGH, LOW
+from bipedal_mj.observation import observation_space
 from bipedal_mj.options import TaskOptions, check_int, check_reset_options
 from bipedal_mj.physics import BipedPhysics
 from bipedal_mj.reward import RewardWeights
-from bipedal_mj.task import BipedTask, check_actions
+from bipedal_mj.task import ACTION_SHAPE, BipedTask, action_space, check_actions
 from bipedal_mj.terrain import Terrain
 
 
@@ -73,8 +73,8 @@ class PlanarBipedVectorEnv(VectorEnv):
         self.hardcore = hardcore
         self.physics = BipedPhysics(num_envs, frame_skip, hardcore, contact_flag, nthread)
         self.task = BipedTask(self.physics, self.options.weights, hardcore, terrain_roughness)
-        self.single_observation_space = gym.spaces.Box(LOW, HIGH, dtype=np.float32)
-        self.single_action_space = gym.spaces.Box(-1.0, 1.0, (4,), dtype=np.float32)
+        self.single_observation_space = observation_space()
+        self.single_action_space = action_space()
         self.observation_space = batch_space(self.single_observation_space, num_envs)
         self.action_space = batch_space(self.single_action_space, num_envs)
         self._rngs: list[np.random.Generator] = [None] * num_envs  # type: ignore[list-item]
@@ -169,7 +169,7 @@ class PlanarBipedVectorEnv(VectorEnv):
     def step(self, actions: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict]:
         if self._needs_reset:
             raise gym.error.ResetNeeded("call reset() before step()")
-        actions = check_actions(actions, (self.num_envs, 4))
+        actions = check_actions(actions, (self.num_envs, *ACTION_SHAPE))
         obs, reward, terminated, info = self.task.step(actions)
         self._elapsed += 1
         truncated = np.zeros(self.num_envs, dtype=bool)

@@ -39,7 +39,6 @@
     <material name="leg_1" rgba="0.7 0.4 0.6 1"/>  <!-- Box2D: (178, 101, 152) -->
     <material name="leg_2" rgba="0.5 0.2 0.4 1"/>  <!-- Box2D: (128, 51, 102) -->
     <material name="grass" rgba="0.3 0.9 0.3 1"/>
-    <material name="soil" rgba="0.4 0.6 0.3 1"/>
     <material name="obstacle" rgba="0.95 0.95 0.95 1"/>
   </asset>
 

@@ -17,9 +17,10 @@ import pytest
 
 from agents.cli import main
 from agents.errors import UsageError
+from agents.run_log import EPISODE_FIELDS
+from agents.sweep import trial_config
 from agents.sweep_spec import parse_spec
 from agents.sweep_summary import TrialRecord, cumulative_time, trial_row
-from agents.train import EPISODE_FIELDS
 
 SWEEPS = Path(__file__).resolve().parent.parent / "sweeps"
 RAY_REASON = 'Ray Tune is not installed (pip install -e ".[sweep]")'
@@ -104,7 +105,7 @@ def test_spec_values_and_trial_configs():
     assert spec.num_trials == 2 * 3 * 2
     assert spec.max_total_steps == 4096
     assert spec.scheduler.grace_period == 409 and spec.scheduler.metric == "return_mean_100"
-    cfg = spec.trial_config({"seed": 2, "gamma": 0.99, "actor_hidden": [64, 64]})
+    cfg = trial_config(spec.base.to_dict(), {"seed": 2, "gamma": 0.99, "actor_hidden": [64, 64]})
     assert (cfg.seed, cfg.gamma, cfg.actor_hidden, cfg.num_envs) == (2, 0.99, (64, 64), 2)
     assert json.loads(json.dumps(spec.to_dict())) == spec.to_dict()
 
