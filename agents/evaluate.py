@@ -1,8 +1,9 @@
 """The study's test: N episodes with a frozen policy, and its table.
 
 Episode ``g`` (0-based, in the order of the table) always starts from the env seed derived
-from (seed, g) (see ``agents.vecenv``), so with the deterministic policy the result does not
-depend on ``--num-envs``.  Each env slot i plays episodes i, i + N, i + 2N, ...; taking the
+from (seed, g) (see ``agents.vecenv``), and the policy acts on each observation alone (not as
+a batch, whose matmuls round differently for other sizes), so with the deterministic policy
+each episode's return does not depend on ``--num-envs`` (tested, bit for bit).  Each env slot i plays episodes i, i + N, i + 2N, ...; taking the
 first ``episodes`` that *finish* instead would over-count short (fallen) episodes.
 """
 
@@ -46,7 +47,12 @@ class Policy:
     @torch.no_grad()
     def __call__(self, obs: np.ndarray) -> np.ndarray:
         x = torch.from_numpy(self.normalizer.normalize(np.asarray(obs, np.float32)))
-        mu = self.actor(x)
+        # Row by row: a batched matmul's last bits depend on the batch size, and the walker is
+        # chaotic enough to turn them into another return, so an episode's result would depend
+        # on --num-envs. One observation at a time, it depends on the observation alone.
+        mu = torch.cat([self.actor(row) for row in x.reshape(-1, 1, x.shape[-1])]).reshape(
+            *x.shape[:-1], -1
+        )
         if not self.deterministic:
             mu = mu + torch.exp(self.actor.log_std) * torch.randn(
                 mu.shape, generator=self.generator

@@ -16,8 +16,9 @@ from comparison import (
     lidar,
     spaces,
     speed,
+    stats,
 )
-from comparison.common import BOX2D_MISSING, box2d_available, md_table
+from comparison.common import BOX2D_MISSING, ENV_IDS, box2d_available, md_table
 
 SECTIONS = (
     "1. Spaces and observations",
@@ -64,12 +65,15 @@ def build_report(
     results = controllers.run_controllers(seeds, opts.controllers, log=log)
     heuristic = "heuristic" in opts.controllers
     fresh = controllers.box2d_in_fresh_envs(seeds) if heuristic else None
-    many = None
+    many = decided = None
     if heuristic and opts.heuristic_seeds:
         log(f"  heuristic on both over {opts.heuristic_seeds} seeds")
         many_seeds = list(range(opts.first_seed, opts.first_seed + opts.heuristic_seeds))
         many = controllers.run_controllers(many_seeds, ("heuristic",), log=lambda _: None)
+        decided = _decide(many, controllers.box2d_in_fresh_envs(many_seeds))
     text2, checks = controllers.section(results, fresh, many)
+    if decided is not None:
+        text2 += "\n\n" + decided[0]
     log("1. spaces and observations")
     text1, sp = spaces.section(results)
     lidar_text, lidar_checks = lidar.section(list(range(opts.first_seed, opts.first_seed + 8)))
@@ -93,7 +97,7 @@ def build_report(
     else:
         text7 = "Skipped (`--hardcore-seeds 0`)."
 
-    summary = _summary(sp, checks, dyn, learn, spd, many, lidar_checks, hard)
+    summary = _summary(sp, checks, dyn, learn, spd, many, lidar_checks, hard, decided)
     body = [
         "# PlanarBiped-v0 (MuJoCo) against BipedalWalker-v3 (Box2D)",
         "",
@@ -123,6 +127,7 @@ def _summary(
     many: controllers.ControllerResults | None = None,
     lidar_checks: tuple[lidar.LidarAgreement, ...] | list[lidar.LidarAgreement] = (),
     hard: dict | None = None,
+    decided: tuple[str, list[stats.Comparison]] | None = None,
 ) -> list[list[str]]:
     rows = [
         ["declared spaces", "", "", "identical" if sp["identical"] else "DIFFER"],
@@ -150,6 +155,16 @@ def _summary(
         wide = controllers.heuristic_checks(many)
         verdict = ", ".join(f"{c.what} {'within' if c.ok else 'OUTSIDE'}" for c in wide)
         rows.append([f"heuristic over {len(many.seeds)} seeds", "", "", verdict])
+    for c in decided[1] if decided is not None else ():
+        digits = 2 if c.what in ("fall rate", "speed (m/s)") else 1
+        rows.append(
+            [
+                f"heuristic {c.what}, {c.mujoco.n} seeds (Box2D fresh per seed)",
+                c.box2d.fmt(digits),
+                c.mujoco.fmt(digits),
+                f"{c.statistic} {c.value:+.2f}: " + ("no difference" if c.ok else "**DIFFERS**"),
+            ]
+        )
     parts = dyn["partings"]
     late = [k for k, (step, _) in parts.items() if step is None or step > dynamics.ONE_SECOND]
     rows.append(
@@ -192,6 +207,31 @@ def _summary(
             b, m = hard["heuristic"]["Box2D"][what], hard["heuristic"]["MuJoCo"][what]
             rows.append([f"hardcore heuristic {what}", b.fmt(2), m.fmt(2), ""])
     return rows
+
+
+def _decide(
+    many: controllers.ControllerResults, box2d_fresh: list[controllers.Episode]
+) -> tuple[str, list[stats.Comparison]]:
+    """The tests that decide, over ``many``'s seeds: MuJoCo against Box2D in a fresh env per
+    seed, and beside it against Box2D's seeds played in a row in one env."""
+    ours = many.get("heuristic", ENV_IDS[1])
+    decided = stats.compare_episodes(box2d_fresh, ours)
+    history = stats.compare_episodes(many.get("heuristic", ENV_IDS[0]), ours)
+    seeds = many.seeds
+    text = "\n".join(
+        [
+            f"**Statistics that decide** (seeds {seeds[0]}-{seeds[-1]}, {len(seeds)} episodes "
+            "per env): Box2D's heuristic walker in a newly made env per seed (its outcome "
+            "depends on what its world simulated before), against PlanarBiped-v0; Welch's t for "
+            "return, distance and speed, the pooled two-proportion z for the fall rate, "
+            f"MuJoCo minus Box2D. |value| <= {stats.THRESHOLD:g} (about the 95 % level): no "
+            "difference shown. The last column is the same test against Box2D's seeds played "
+            "one after another in one env.",
+            "",
+            stats.table(decided, history),
+        ]
+    )
+    return text, decided
 
 
 def format_summary(rows: list[list[str]]) -> str:

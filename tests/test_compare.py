@@ -187,3 +187,28 @@ def test_transition_residual_prefers_the_model_to_a_wrong_one():
     wrong = {**now, "margin": 0.005, "motor_impedance": 0.9}
     assert residual.cost(now) < residual.cost(wrong)
     assert residual.evaluations == 2
+
+
+def test_welch_t_and_two_proportion_z_by_hand():
+    from comparison.stats import two_proportion_z, welch_t
+
+    a, b = np.array([1.0, 2.0, 3.0, 4.0]), np.array([3.0, 5.0, 7.0])
+    # mean 2.5 and 5; sample variances 5/3 and 4: se = sqrt(5/12 + 4/3)
+    assert welch_t(a, b) == pytest.approx(2.5 / np.sqrt(5 / 12 + 4 / 3))
+    assert welch_t(b, a) == pytest.approx(-welch_t(a, b))
+    # 30/100 against 45/100: pooled p 0.375, se sqrt(0.375 * 0.625 * 0.02)
+    assert two_proportion_z(30, 100, 45, 100) == pytest.approx(0.15 / np.sqrt(0.375 * 0.625 * 0.02))
+    assert two_proportion_z(0, 10, 0, 20) == 0.0 and welch_t(np.ones(3), np.ones(4)) == 0.0
+
+
+def test_heuristic_comparison_states_each_statistic():
+    from comparison.controllers import box2d_in_fresh_envs, run_controllers
+    from comparison.stats import compare_episodes, table
+
+    seeds = [0, 1, 2]
+    ours = run_controllers(seeds, ("heuristic",), ("PlanarBiped-v0",), log=lambda _: None)
+    compared = compare_episodes(box2d_in_fresh_envs(seeds), ours.get("heuristic", "PlanarBiped-v0"))
+    assert [c.what for c in compared] == ["return", "fall rate", "distance", "speed (m/s)"]
+    assert [c.statistic for c in compared] == ["Welch t", "two-proportion z", "Welch t", "Welch t"]
+    assert all(np.isfinite(c.value) for c in compared)
+    assert "Welch t = " in table(compared) and "two-proportion z = " in table(compared)

@@ -1,5 +1,8 @@
 """Shipped policies: exported from a run, found by name, and (when shipped) walking."""
 
+import json
+from pathlib import Path
+
 import pytest
 
 from agents import checkpoint
@@ -43,13 +46,50 @@ def test_export_rejects_odd_names(tmp_path, pretrained_dir, capsys):
     assert "names are" in capsys.readouterr().err
 
 
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def shipped_table(name: str) -> dict:
+    """The committed 1000-episode evaluation the README's table reports."""
+    return json.loads((ROOT / "docs" / "solve" / f"{name}.eval.json").read_text())
+
+
 @pytest.mark.parametrize("name", checkpoint.pretrained_names())
-def test_shipped_policies_walk(name):
+def test_shipped_policies_play_their_committed_episodes_at_any_batch_size(name):
     from agents.evaluate import evaluate
 
-    # A short look; the README's 1000-episode tables are the real measure.
-    result = evaluate(name, episodes=10, num_envs=10)
-    assert sum(result.fallen) <= 3 and sum(result.returns) / len(result.returns) > 150
+    table = shipped_table(name)
+    few, many = (evaluate(name, episodes=12, num_envs=n) for n in (3, 12))
+    # Each episode's return depends on the episode alone, not on how many play at once ...
+    assert few.returns == many.returns
+    # ... and they are the committed table's first episodes, to the last bit.
+    assert few.returns == table["returns"][:12]
+    assert few.fallen == table["fallen"][:12]
+
+
+@pytest.mark.parametrize("name", checkpoint.pretrained_names())
+def test_readme_reports_the_committed_tables(name):
+    table = shipped_table(name)
+    assert table["episodes"] == 1000 and table["seed"] == 1000
+    row = next(line for line in (ROOT / "README.md").read_text().splitlines()
+               if line.startswith(f"| **`{name}`**"))  # fmt: skip
+    assert f"**{table['average']:.1f}**" in row and f"**{table['passing_rate']:.3f}**" in row
+    assert f"| {table['max']:.1f} |" in row
+    verdict = "solved" if table["solved"] else "not solved"
+    assert f"| {table['first_100_mean']:.1f}: {verdict} |" in row
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", checkpoint.pretrained_names())
+def test_shipped_policies_solve_over_their_first_100_test_episodes(name):
+    from agents.evaluate import evaluate
+
+    table = shipped_table(name)
+    result = evaluate(name, episodes=100, num_envs=16)
+    # The same episodes as the table's first 100, so the same mean (tolerance: float sums),
+    # and the same verdict as the README's.
+    assert result.first_window_mean == pytest.approx(table["first_100_mean"], abs=1e-6)
+    assert (result.first_window_mean >= 300.0) == table["solved"]
 
 
 def test_demo_shows_the_shipped_walker_then_trains_a_new_one(
