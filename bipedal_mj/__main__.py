@@ -41,13 +41,19 @@ def main(argv: list[str] | None = None) -> int:
             args.out, policy, env_id=args.env, seed=args.seed, max_steps=args.max_steps
         )
     except (ValueError, FileNotFoundError) as err:
-        parser.error(str(err))
+        return _fail(str(err))
     except Exception as err:  # unknown env ids and the like, from Gymnasium
         if type(err).__module__.startswith("gymnasium"):
-            parser.error(str(err))
+            return _fail(str(err))
         raise
     print(f"wrote {args.out}: {frames} frames")
     return 0
+
+
+def _fail(message: str) -> int:
+    """Bad input: one line on stderr, exit status 2 (as argparse's own errors)."""
+    print(f"error: {message}", file=sys.stderr)
+    return 2
 
 
 if __name__ == "__main__":

@@ -167,3 +167,19 @@ def test_a_renamed_preset_is_refused_with_its_new_name():
     with pytest.raises(UsageError, match="preset 'seed' is now called 'study'"):
         get_preset("seed")
     assert get_preset("study").gamma == 0.95  # the study's table
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["record", "--out", "walk.gif", "--max-steps", "1"], "must end in .mp4"),
+        (["record", "--env", "NoSuch-v0", "--out", "walk.mp4"], "doesn't exist"),
+    ],
+)
+def test_env_cli_answers_bad_input_with_one_line_and_exit_2(argv, message, capsys, tmp_path):
+    from bipedal_mj.__main__ import main as env_main
+
+    argv = [str(tmp_path / a) if a.startswith("walk.") else a for a in argv]
+    assert env_main(argv) == 2
+    err = capsys.readouterr().err
+    assert message in err and len(err.strip().splitlines()) == 1
