@@ -3,8 +3,9 @@
 Episode ``g`` (0-based, in the order of the table) always starts from the env seed derived
 from (seed, g) (see ``agents.vecenv``), and the policy acts on each observation alone (not as
 a batch, whose matmuls round differently for other sizes), so with the deterministic policy
-each episode's return does not depend on ``--num-envs`` (tested, bit for bit).  Each env slot i plays episodes i, i + N, i + 2N, ...; taking the
-first ``episodes`` that *finish* instead would over-count short (fallen) episodes.
+each episode's return does not depend on ``--num-envs`` (tested, bit for bit). Each env slot
+i plays episodes i, i + N, i + 2N, ...; taking the first ``episodes`` that *finish* instead
+would over-count short (fallen) episodes.
 """
 
 from __future__ import annotations
