@@ -74,7 +74,7 @@ def table(comparisons: list[Comparison], history: list[Comparison] | None = None
         "Box2D (fresh env per seed)",
         "MuJoCo",
         "statistic",
-        f"|value| <= {THRESHOLD:g}",
+        f"abs(value) <= {THRESHOLD:g}",
     ]
     rows = []
     for k, c in enumerate(comparisons):
