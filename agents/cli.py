@@ -11,7 +11,7 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-from agents.config import ALGOS, PRESETS
+from agents.config import ALGOS, PRESETS, SPLIT_SEEDS
 from agents.config_flags import add_config_flags, config_changes, flag, positive_int
 from agents.errors import AgentsError, UsageError
 
@@ -38,7 +38,15 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument(
         "--stochastic", action="store_true", help="sample actions (default: mean action)"
     )
-    e.add_argument("--seed", type=int, default=1000)
+    which = e.add_mutually_exclusive_group()
+    which.add_argument(
+        "--split",
+        choices=tuple(SPLIT_SEEDS),
+        default="test",
+        help="test episodes (seed 1000, for reported tables) or validation episodes (seed "
+        "2000, for choosing checkpoints and settings)",
+    )
+    which.add_argument("--seed", type=int, default=None, help="other episodes than the splits")
     e.add_argument("--num-envs", type=positive_int, default=16)
     e.add_argument("--env", default=None, help="evaluate on another env with the same spaces")
     e.add_argument("--json", default=None, metavar="PATH", help="also write results as JSON")
@@ -122,7 +130,7 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
         args.checkpoint,
         args.episodes,
         stochastic=args.stochastic,
-        seed=args.seed,
+        seed=SPLIT_SEEDS[args.split] if args.seed is None else args.seed,
         num_envs=args.num_envs,
         env_id=args.env,
         json_out=args.json,

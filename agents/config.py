@@ -15,6 +15,10 @@ from agents.errors import UsageError
 
 ALGOS = ("ppo", "ppo-icm")
 ICM_VARIANTS = ("forward", "pathak")
+# Evaluation seeds: the reported tables use the test episodes; checkpoints, fine-tunes and
+# settings are chosen on the validation episodes, which share none of them (each episode's
+# env seed is drawn from (seed, episode number)).
+SPLIT_SEEDS = {"test": 1000, "validation": 2000}
 POSITIVE_INT_FIELDS = (
     "total_steps",
     "num_envs",

@@ -19,7 +19,7 @@ import numpy as np
 import torch
 
 from agents.checkpoint import load_checkpoint, load_module_state, resolve
-from agents.config import Config
+from agents.config import SPLIT_SEEDS, Config
 from agents.errors import UsageError
 from agents.networks import Actor
 from agents.normalizer import IdentityNormalizer, RunningNormalizer
@@ -136,7 +136,7 @@ class EvalResult:
 
 
 def run_episodes(
-    policy: Policy, env_id: str, episodes: int, seed: int = 1000, num_envs: int = 16
+    policy: Policy, env_id: str, episodes: int, seed: int = SPLIT_SEEDS["test"], num_envs: int = 16
 ) -> EvalResult:
     """Play ``episodes`` episodes on a vector env, batched over ``num_envs``."""
     if episodes <= 0 or num_envs <= 0:
@@ -196,7 +196,7 @@ def evaluate(
     episodes: int = 1000,
     *,
     stochastic: bool = False,
-    seed: int = 1000,
+    seed: int = SPLIT_SEEDS["test"],
     num_envs: int = 16,
     env_id: str | None = None,
     json_out: str | Path | None = None,

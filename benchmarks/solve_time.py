@@ -1,14 +1,17 @@
 """Wall-clock time to solve: our PPO on PlanarBiped-v0 against RL Zoo's PPO, one after the other.
 
 Ours trains with ``--preset`` (default ``solve``) on ``--env`` (default PlanarBiped-v0);
-Stable-Baselines3 trains with RL Zoo's BipedalWalker-v3 hyperparameters on ``--sb3-env``
-(default BipedalWalker-v3, what a Box2D user runs today). Each stops when the mean return of
-its last 100 training episodes first reaches 300, or at ``--max-minutes``; ours also stops at
-its preset's ``total_steps`` (its learning rates may anneal over them).
+Stable-Baselines3 trains with RL Zoo's BipedalWalker-v3 hyperparameters (as RL Zoo runs them,
+on SB3's DummyVecEnv) on each of ``--sb3-envs``: by default the same env, PlanarBiped-v0;
+add BipedalWalker-v3 for what a Box2D user runs today. Each stops when the mean return of its
+last 100 training episodes first reaches 300, or at ``--max-minutes``; ours also stops at its
+preset's ``total_steps`` (its learning rates may anneal over them). Every run is repeated for
+each of ``--seeds``, and the medians are compared.
 
-    python benchmarks/solve_time.py [--max-minutes 40] [--sb3-env BipedalWalker-v3]
+    python benchmarks/solve_time.py [--max-minutes 40] [--seeds 0 1 2]
+        [--sb3-envs PlanarBiped-v0 BipedalWalker-v3]
 
-The last line is the ratio of the two times to 300 (SB3 / ours).
+The last lines are the ratios of the median times to 300 (SB3 / ours), per SB3 env.
 """
 
 from __future__ import annotations
@@ -16,6 +19,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import math
+import statistics
 import sys
 import tempfile
 import time
@@ -76,25 +80,42 @@ def sb3(env_id: str, max_minutes: float, seed: int) -> tuple[float, int]:
     return reached.get("seconds", math.inf), reached.get("steps", 0)
 
 
+def _ratio(theirs: float, ours_s: float, cap_s: float) -> str:
+    if math.isinf(theirs) and math.isfinite(ours_s):
+        return f"> {cap_s / ours_s:.2f}x (SB3's median did not reach it within the cap)"
+    if math.isinf(ours_s):
+        return "undefined (our median did not reach it within the cap)"
+    return f"{theirs / ours_s:.2f}x"
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--env", default="PlanarBiped-v0")
     parser.add_argument("--preset", default="solve")
-    parser.add_argument("--sb3-env", default="BipedalWalker-v3")
+    parser.add_argument("--sb3-envs", nargs="+", default=["PlanarBiped-v0"])
     parser.add_argument("--max-minutes", type=float, default=40.0, help="cap for each run")
-    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--seeds", type=int, nargs="+", default=[0])
     args = parser.parse_args()
-    ours_s, ours_steps = ours(args.env, args.preset, args.max_minutes, args.seed)
-    print(f"ours ({args.preset} preset) on {args.env}: {ours_s / 60:.1f} min, {ours_steps} steps")
-    sb3_s, sb3_steps = sb3(args.sb3_env, args.max_minutes, args.seed)
-    print(f"SB3 PPO (RL Zoo) on {args.sb3_env}: {sb3_s / 60:.1f} min, {sb3_steps} steps")
-    if math.isinf(sb3_s) and math.isfinite(ours_s):
-        ratio = f"> {60 * args.max_minutes / ours_s:.2f}x (SB3 did not reach it within the cap)"
-    elif math.isinf(ours_s):
-        ratio = "undefined (ours did not reach it within the cap)"
-    else:
-        ratio = f"{sb3_s / ours_s:.2f}x"
-    print(f"time to a 100-episode average of {TARGET:.0f}, SB3 / ours: {ratio}")
+    ours_times = []
+    for seed in args.seeds:
+        seconds, steps = ours(args.env, args.preset, args.max_minutes, seed)
+        ours_times.append(seconds)
+        print(f"ours ({args.preset} preset) on {args.env}, seed {seed}: {seconds / 60:.1f} min, "
+              f"{steps} steps", flush=True)  # fmt: skip
+    theirs = {}
+    for env_id in args.sb3_envs:
+        times = []
+        for seed in args.seeds:
+            seconds, steps = sb3(env_id, args.max_minutes, seed)
+            times.append(seconds)
+            print(f"SB3 PPO (RL Zoo) on {env_id}, seed {seed}: {seconds / 60:.1f} min, "
+                  f"{steps} steps", flush=True)  # fmt: skip
+        theirs[env_id] = statistics.median(times)
+    ours_median = statistics.median(ours_times)
+    print(f"median time to a 100-episode average of {TARGET:.0f}: ours {ours_median / 60:.1f} min")
+    for env_id, median in theirs.items():
+        ratio = _ratio(median, ours_median, 60 * args.max_minutes)
+        print(f"SB3 / ours, SB3 on {env_id}: {ratio}")
 
 
 if __name__ == "__main__":

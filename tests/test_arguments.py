@@ -183,3 +183,14 @@ def test_env_cli_answers_bad_input_with_one_line_and_exit_2(argv, message, capsy
     assert env_main(argv) == 2
     err = capsys.readouterr().err
     assert message in err and len(err.strip().splitlines()) == 1
+
+
+def test_evaluate_splits_test_and_validation_episodes_apart(capsys):
+    from agents.vecenv import episode_seed
+
+    assert agents_main(["evaluate", "ppo", "--episodes", "1", "--split", "validation"]) == 0
+    assert "seed 2000" in capsys.readouterr().out
+    # The two splits' episodes are different courses: no episode seed in common.
+    test = {episode_seed(1000, g) for g in range(1000)}
+    validation = {episode_seed(2000, g) for g in range(1000)}
+    assert not test & validation
