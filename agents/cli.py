@@ -21,7 +21,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub = p.add_subparsers(dest="command", required=True)
 
     t = sub.add_parser("train", help="train a PPO / PPO+ICM agent")
-    t.add_argument("--preset", default="study", help=f"one of {', '.join(PRESETS)}")
+    t.add_argument("--preset", default=None, help=f"one of {', '.join(PRESETS)} (default study)")
     add_config_flags(t)
     t.add_argument("--out", default=None, help="run directory (default runs/ALGO_ENV_seedS)")
     t.add_argument(
@@ -106,8 +106,7 @@ def cmd_train(args: argparse.Namespace) -> int:
     changes = config_changes(args)
     if args.resume is not None:
         fixed = [flag(name) for name in changes if name != "total_steps"]
-        if args.out is not None:
-            fixed.append("--out")
+        fixed += [f"--{name}" for name in ("out", "preset") if getattr(args, name) is not None]
         if fixed:
             raise UsageError(f"--resume continues the saved config; drop {', '.join(fixed)}")
         run = Path(args.resume)
@@ -116,7 +115,7 @@ def cmd_train(args: argparse.Namespace) -> int:
         resume(run, changes.get("total_steps"), progress=not args.no_progress)
         return 0
 
-    cfg = get_preset(args.preset).replace(**changes).validate()
+    cfg = get_preset(args.preset or "study").replace(**changes).validate()
     check_env_id(cfg.env_id)
     out = Path(args.out or f"runs/{cfg.algo}_{cfg.env_id}_seed{cfg.seed}")
     train(cfg, out, progress=not args.no_progress)

@@ -164,11 +164,27 @@ class Config:
             raise UsageError(
                 f"minibatch_size ({self.minibatch_size}) must divide batch_size ({self.batch_size})"
             )
-        if self.checkpoint_every < 0:
-            raise UsageError(f"checkpoint_every must be >= 0, got {self.checkpoint_every}")
         if not 0.0 < self.gamma <= 1.0 or not 0.0 <= self.gae_lambda <= 1.0:
             raise UsageError("gamma must be in (0, 1] and gae_lambda in [0, 1]")
+        self._check_numbers()
         return self
+
+    def _check_numbers(self) -> None:
+        """The float fields finite and in range, the layer widths positive (the command line
+        and sweep specs can set any field)."""
+        for name in ("actor_lr", "critic_lr", "icm_lr", "clip_eps", "obs_clip"):
+            _check_float(name, getattr(self, name), low=0.0, open_low=True)
+        for name in ("checkpoint_every", "ent_coef", "icm_eta"):
+            _check_float(name, getattr(self, name), low=0.0)
+        _check_float("icm_beta", self.icm_beta, low=0.0, high=1.0)
+        _check_float("log_std_init", self.log_std_init)
+        for name in ("max_grad_norm", "target_kl"):
+            if getattr(self, name) is not None:
+                _check_float(name, getattr(self, name), low=0.0, open_low=True)
+        for name in ("actor_hidden", "critic_hidden", "icm_hidden"):
+            widths = getattr(self, name)
+            if not widths or not all(isinstance(w, int) and w > 0 for w in widths):
+                raise UsageError(f"{name} must be one or more positive widths, got {widths!r}")
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-friendly dict (tuples become lists)."""
@@ -221,6 +237,17 @@ PRESETS: dict[str, Config] = {
 # resumed to 4M (``--resume RUN --steps 4000000``); the preset alone is one 4M decay, as the
 # seeds sweep ran it (sweeps/solve_seeds.yaml: 285.6, 186.2, 302.0).
 PRESETS["solve-icm"] = dataclasses.replace(PRESETS["solve"], algo="ppo-icm", icm_eta=0.001)
+
+
+def _check_float(
+    name: str, value: Any, low: float | None = None, high: float | None = None, open_low=False
+) -> None:
+    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+        raise UsageError(f"{name} must be a finite number, got {value!r}")
+    if low is not None and (value <= low if open_low else value < low):
+        raise UsageError(f"{name} must be {'>' if open_low else '>='} {low:g}, got {value!r}")
+    if high is not None and value > high:
+        raise UsageError(f"{name} must be <= {high:g}, got {value!r}")
 
 
 # Presets that were renamed, and their new names: an old name is refused with the new one.

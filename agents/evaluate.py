@@ -18,7 +18,7 @@ import gymnasium as gym
 import numpy as np
 import torch
 
-from agents.checkpoint import load_checkpoint, load_module_state, resolve
+from agents.checkpoint import load_checkpoint, load_module_state
 from agents.config import SPLIT_SEEDS, Config
 from agents.errors import UsageError
 from agents.networks import Actor
@@ -209,6 +209,7 @@ def evaluate(
     check_policy_fits(payload, env_id)
     result = run_episodes(policy, env_id, episodes, seed, num_envs)
     if json_out is not None:
-        data = {**result.summary(), "checkpoint": str(resolve(path)), **asdict(result)}
+        # As given (a shipped name or a run's path), not resolved: the file travels.
+        data = {**result.summary(), "checkpoint": str(path), **asdict(result)}
         Path(json_out).write_text(json.dumps(data, indent=1) + "\n")
     return result

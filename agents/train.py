@@ -86,8 +86,9 @@ class Randomness:
 class Run:
     """One training run: its config, envs, agent, generators and counters, in ``run_dir``.
 
-    Make one with ``Run.start`` (a new folder) or ``Run.resume`` (a saved one); close it (or
-    use it as a context manager) to release its envs and logs.
+    Make one with ``Run.start`` (a new folder) or ``Run.resume`` (a saved one), not with the
+    constructor, which leaves the episodes and logs unopened; close it (or use it as a context
+    manager) to release its envs and logs.
     """
 
     def __init__(self, cfg: Config, run_dir: str | Path, log: Callable[[str], None] = print):
@@ -95,12 +96,17 @@ class Run:
         (self.run_dir / "config.json").write_text(json.dumps(cfg.to_dict(), indent=2) + "\n")
         torch.set_num_threads(cfg.torch_threads)  # on purpose: see Config.torch_threads
         self.rng = Randomness(cfg.seed)
+        self._log: RunLog | None = None
         self.envs = make_vector_env(cfg.env_id, cfg.num_envs, cfg.seed, cfg.env_threads)
         try:
-            obs_dim, act_dim = check_spaces(self.envs)
+            self._build()
         except Exception:
             self.envs.close()
             raise
+
+    def _build(self) -> None:
+        cfg = self.cfg
+        obs_dim, act_dim = check_spaces(self.envs)
         self.architecture = architecture(cfg, obs_dim, act_dim)
         self.agent = Agent.build(cfg, obs_dim, act_dim)
         a = self.agent
@@ -110,7 +116,6 @@ class Run:
         self.buffer = RolloutBuffer(cfg.num_steps, cfg.num_envs, obs_dim, act_dim)
         self.global_step = self.updates = 0
         self.recent: deque[float] = deque(maxlen=RECENT_EPISODES)
-        self._log: RunLog | None = None
         self._clock = self._last_save = time.monotonic()
         self._start_step = 0
 
@@ -125,8 +130,12 @@ class Run:
             )
         run_dir.mkdir(parents=True, exist_ok=True)
         run = cls(cfg.validate(), run_dir, log)
-        run.collector.reset()
-        run._open_log(resumed=False)
+        try:
+            run.collector.reset()
+            run._open_log(resumed=False)
+        except Exception:
+            run.close()
+            raise
         return run
 
     @classmethod
@@ -141,10 +150,10 @@ class Run:
         run = cls(cfg, run_dir, log)
         try:
             run.load_state_dict(payload)
+            run._open_log(resumed=True)
         except Exception:
             run.close()
             raise
-        run._open_log(resumed=True)
         return run
 
     # -- one update ----------------------------------------------------------------------------
@@ -160,6 +169,11 @@ class Run:
 
     def step(self) -> dict[str, Any]:
         """One update: rollout, curiosity, advantages, PPO epochs, logs; returns its log row."""
+        if self.done:  # past the planned updates an annealed learning rate would turn negative
+            raise RuntimeError(
+                f"the run has done its {self.cfg.num_updates} updates; resume it with a larger "
+                "total_steps to train on"
+            )
         cfg, agent, buf = self.cfg, self.agent, self.buffer
         # 1. Rollout: T vector steps with batched inference.
         episodes = self.collector.collect(buf, self.global_step)

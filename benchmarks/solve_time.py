@@ -80,6 +80,13 @@ def sb3(env_id: str, max_minutes: float, seed: int) -> tuple[float, int]:
     return reached.get("seconds", math.inf), reached.get("steps", 0)
 
 
+def _median(times: list[float], cap_s: float) -> float:
+    """The median, with runs that did not reach 300 counted at the cap; inf if the median
+    itself is one of those (then the cap is only a lower bound)."""
+    median = statistics.median([min(t, cap_s) for t in times])
+    return math.inf if median >= cap_s else median
+
+
 def _ratio(theirs: float, ours_s: float, cap_s: float) -> str:
     if math.isinf(theirs) and math.isfinite(ours_s):
         return f"> {cap_s / ours_s:.2f}x (SB3's median did not reach it within the cap)"
@@ -110,8 +117,8 @@ def main() -> None:
             times.append(seconds)
             print(f"SB3 PPO (RL Zoo) on {env_id}, seed {seed}: {seconds / 60:.1f} min, "
                   f"{steps} steps", flush=True)  # fmt: skip
-        theirs[env_id] = statistics.median(times)
-    ours_median = statistics.median(ours_times)
+        theirs[env_id] = _median(times, 60 * args.max_minutes)
+    ours_median = _median(ours_times, 60 * args.max_minutes)
     print(f"median time to a 100-episode average of {TARGET:.0f}: ours {ours_median / 60:.1f} min")
     for env_id, median in theirs.items():
         ratio = _ratio(median, ours_median, 60 * args.max_minutes)

@@ -101,8 +101,9 @@ class PlanarBipedEnv(gym.Env):
 
     ## Version history
 
-    A change of dynamics, observation or reward gets a new id; results name the id they came
-    from (and, before this history began, the date).
+    From 2026-12-15 on, a change of dynamics, observation or reward gets a new id (v1, ...) and
+    results name the id they came from. The two changes below came before that rule and kept
+    v0; results from before them are marked with their date.
 
     - v0 (2026-12-12 on): motors as Box2D's velocity constraints (a frictionloss tendon to a
       rotor spun at the target speed), landings flagged within their step, contact parameters
@@ -138,9 +139,15 @@ class PlanarBipedEnv(gym.Env):
         check_int("height", height, low=1)
         check_bool("draw_lidar", draw_lidar)
         self.options = TaskOptions(
-            hardcore, forward_reward_weight, angle_penalty_weight, ctrl_cost_weight,
-            fall_penalty, terrain_roughness, frame_skip, contact_flag,
-        )  # fmt: skip
+            hardcore=hardcore,
+            forward_reward_weight=forward_reward_weight,
+            angle_penalty_weight=angle_penalty_weight,
+            ctrl_cost_weight=ctrl_cost_weight,
+            fall_penalty=fall_penalty,
+            terrain_roughness=terrain_roughness,
+            frame_skip=frame_skip,
+            contact_flag=contact_flag,
+        )
         self.render_mode = render_mode
         self.hardcore = hardcore
         self.physics = BipedPhysics(1, frame_skip, hardcore, contact_flag)

@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from bipedal_mj.constants import INITIAL_RANDOM
-from bipedal_mj.physics import CONTACT_FLAGS
+from bipedal_mj.physics import CONTACT_FLAGS, N_OBSTACLE_TILES, WINDOW_AHEAD, WINDOW_BEHIND
 from bipedal_mj.reward import RewardWeights
 from bipedal_mj.terrain import Terrain, terrain_from
 
@@ -120,9 +120,24 @@ def check_reset_options(options: dict | None, hardcore: bool, n: int | None = No
 
 def _checked_terrain(value: Any, hardcore: bool) -> Terrain:
     terrain = terrain_from(value, "reset option 'terrain'")
-    if len(terrain.boxes) and not hardcore:
+    boxes = terrain.boxes[np.argsort(terrain.boxes[:, 0], kind="stable")]
+    if len(boxes) and not hardcore:
         raise ValueError(
-            f"reset option 'terrain' has {len(terrain.boxes)} obstacle boxes, but this env was "
-            "made without hardcore=True and has no room for them"
+            f"reset option 'terrain' has {len(boxes)} obstacle boxes, but this env was made "
+            "without hardcore=True and has no room for them"
+        )
+    # The tile window slides over boxes in x order, so they must not overlap along x ...
+    if (boxes[1:, 0] < boxes[:-1, 2]).any():
+        raise ValueError("reset option 'terrain': obstacle boxes must not overlap along x")
+    # ... and no more of them may lie within the window than it has tiles for.
+    span = WINDOW_BEHIND + WINDOW_AHEAD
+    crowded = max(
+        (int(((boxes[:, 2] >= end) & (boxes[:, 0] <= end + span)).sum()) for end in boxes[:, 2]),
+        default=0,
+    )
+    if crowded > N_OBSTACLE_TILES:
+        raise ValueError(
+            f"reset option 'terrain': {crowded} obstacle boxes lie within {span:.1f} of each "
+            f"other, more than the {N_OBSTACLE_TILES} that the walker's surroundings can hold"
         )
     return terrain

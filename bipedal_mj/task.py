@@ -55,13 +55,14 @@ class BipedTask:
         terrains: list[Terrain | None] | None = None,
     ) -> tuple[np.ndarray, dict[str, np.ndarray]]:
         """New courses and start states for walkers ``ids``, drawn from their ``rngs``; a course
-        given in ``terrains`` is used instead of a drawn one (the push is still drawn)."""
+        given in ``terrains`` is run instead of the drawn one."""
         courses, drawn = [], []
         for k, (rng, push) in enumerate(zip(rngs, pushes, strict=True)):
+            # Drawn even when a course is given, so the push that follows is the one this seed
+            # draws: a course replayed with its seed replays its episode.
+            course = generate_terrain(rng, self.hardcore, self.terrain_roughness)
             given = None if terrains is None else terrains[k]
-            if given is None:
-                given = generate_terrain(rng, self.hardcore, self.terrain_roughness)
-            courses.append(given)
+            courses.append(course if given is None else given)
             box2d_push = rng.uniform(-INITIAL_RANDOM, INITIAL_RANDOM)  # Box2D's next draw
             drawn.append(box2d_push if push is None else push)
         self.physics.reset(ids, courses, drawn)

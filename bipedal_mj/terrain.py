@@ -44,17 +44,21 @@ class Terrain:
         return {"x": self.x.copy(), "y": self.y.copy(), "boxes": self.boxes.copy()}
 
     def save(self, path: str | Path) -> None:
-        """Write the course to an ``.npz`` file, for ``load_terrain`` or a reset's options."""
+        """Write the course to an ``.npz`` file (numpy adds the suffix if ``path`` has none),
+        for ``load_terrain`` or a reset's options."""
         np.savez(path, **self.as_dict())
 
 
 def load_terrain(path: str | Path) -> Terrain:
     """A course written by ``Terrain.save``; ValueError if the file is not one."""
     try:
-        with np.load(path) as arrays:
-            fields = {key: arrays[key] for key in arrays.files}
+        arrays = np.load(path)
     except (OSError, ValueError, EOFError) as err:
         raise ValueError(f"cannot read a course from {str(path)!r}: {err}") from err
+    if not isinstance(arrays, np.lib.npyio.NpzFile):
+        raise ValueError(f"{str(path)!r} holds one array, not a course (Terrain.save writes .npz)")
+    with arrays:
+        fields = {key: arrays[key] for key in arrays.files}
     return terrain_from(fields, f"the course in {str(path)!r}")
 
 

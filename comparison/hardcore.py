@@ -80,16 +80,17 @@ def geometry_gaps(seeds: list[int]) -> GeometryGaps:
         ends = np.stack([top - g.size[:, :1] * tangent, top + g.size[:, :1] * tangent], 1)
         ground = max(ground, float(np.abs(ends - edges).max()))
         n_edges += len(edges)
-        # Obstacles: the same set of boxes on both, matched by their lower-left corners.
+        # Obstacles: the same boxes on both, paired one to one in (x_min, y_min) order.
         o = obstacle_pieces(terrain)
-        lo = o.pos[:, [0, 2]] - o.size[:, [0, 2]]
-        hi = o.pos[:, [0, 2]] + o.size[:, [0, 2]]
+        lo, hi = o.pos[:, [0, 2]] - o.size[:, [0, 2]], o.pos[:, [0, 2]] + o.size[:, [0, 2]]
         assert len(polygons) == len(terrain.boxes) == len(o.pos)
-        for polygon in polygons:
-            k = int(np.argmin(np.linalg.norm(terrain.boxes[:, :2] - polygon.min(0), axis=1)))
-            boxes = max(boxes, _vertex_gap(polygon, _corners(*terrain.boxes[k])))
-            j = int(np.argmin(np.linalg.norm(lo - polygon.min(0), axis=1)))
-            tiles = max(tiles, _vertex_gap(polygon, _corners(*lo[j], *hi[j])))
+        corner = np.array([p.min(0) for p in polygons]).reshape(-1, 2)
+        by_corner = np.lexsort((corner[:, 1], corner[:, 0]))
+        ours_boxes = terrain.boxes[np.lexsort((terrain.boxes[:, 1], terrain.boxes[:, 0]))]
+        ours_tiles = np.lexsort((lo[:, 1], lo[:, 0]))
+        for k, (p, t) in enumerate(zip(by_corner, ours_tiles, strict=True)):
+            boxes = max(boxes, _vertex_gap(polygons[p], _corners(*ours_boxes[k])))
+            tiles = max(tiles, _vertex_gap(polygons[p], _corners(*lo[t], *hi[t])))
         n_polygons += len(polygons)
     box2d.close()
     return GeometryGaps(len(seeds), n_edges, n_polygons, ground, boxes, tiles)
@@ -106,7 +107,7 @@ def obstacle_one_step_errors(seeds: list[int], steps: int = 600) -> dict[str, di
         record_box2d_runs,
     )
 
-    runs = record_box2d_runs(("heuristic",), range(seeds[0], seeds[-1] + 1), steps, True)
+    runs = record_box2d_runs(("heuristic",), seeds, steps, hardcore=True)
     residual = TransitionResidual(runs, horizon=1, stride=1)
     errors = residual.errors(read_model_values(residual.model))[:, 0] * list(STATE_SCALES.values())
     # Each window is one step, from state t to t + 1; its contacts are those at either end.

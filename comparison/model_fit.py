@@ -19,6 +19,7 @@ from __future__ import annotations
 import functools
 import math
 import re
+from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -215,7 +216,7 @@ def box2d_obstacle_contacts(env: gym.Env) -> int:
 
 
 def record_box2d_runs(
-    names: tuple[str, ...], seeds: range, steps: int, hardcore: bool = False
+    names: tuple[str, ...], seeds: Iterable[int], steps: int, hardcore: bool = False
 ) -> list[Box2DRun]:
     """Box2D's runs of every sequence in ``names`` ("heuristic" = its closed-loop walker)."""
     from bipedal_mj.heuristic import HeuristicWalker

@@ -162,7 +162,8 @@ def _summary(
                 f"heuristic {c.what}, {c.mujoco.n} seeds (Box2D fresh per seed)",
                 c.box2d.fmt(digits),
                 c.mujoco.fmt(digits),
-                f"{c.statistic} {c.value:+.2f}: " + ("no difference" if c.ok else "**DIFFERS**"),
+                f"{c.statistic} {c.value:+.2f}: "
+                + ("no difference shown" if c.ok else "**DIFFERS**"),
             ]
         )
     parts = dyn["partings"]
@@ -215,8 +216,10 @@ def _decide(
     """The tests that decide, over ``many``'s seeds: MuJoCo against Box2D in a fresh env per
     seed, and beside it against Box2D's seeds played in a row in one env."""
     ours = many.get("heuristic", ENV_IDS[1])
+    in_a_row = many.get("heuristic", ENV_IDS[0])
     decided = stats.compare_episodes(box2d_fresh, ours)
-    history = stats.compare_episodes(many.get("heuristic", ENV_IDS[0]), ours)
+    history = stats.compare_episodes(in_a_row, ours)
+    itself = stats.compare_episodes(box2d_fresh, in_a_row)
     seeds = many.seeds
     text = "\n".join(
         [
@@ -225,10 +228,11 @@ def _decide(
             "depends on what its world simulated before), against PlanarBiped-v0; Welch's t for "
             "return, distance and speed, the pooled two-proportion z for the fall rate, "
             f"MuJoCo minus Box2D. |value| <= {stats.THRESHOLD:g} (about the 95 % level): no "
-            "difference shown. The last column is the same test against Box2D's seeds played "
-            "one after another in one env.",
+            "difference shown, not the same. The last two columns: the same test against "
+            "Box2D's seeds played one after another in one env, and that Box2D against the "
+            "fresh one, the size of difference Box2D's own history makes.",
             "",
-            stats.table(decided, history),
+            stats.table(decided, history, itself),
         ]
     )
     return text, decided

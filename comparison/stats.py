@@ -3,7 +3,9 @@
 A port is judged on the distributions of Box2D's heuristic walker on both envs over the same
 seeds (the walk is chaotic, so seed-by-seed outcomes are unrelated). Return, distance and speed
 are compared by Welch's t (unequal variances), the fall rate by the pooled two-proportion z.
-``|statistic| <= 2`` (about the 95 % level) is read as "no difference shown".
+``|statistic| <= 2`` (about the 95 % level) is read as "no difference shown", which is not the
+same as "the same": Box2D against itself (a fresh env per seed against seeds played in a row)
+is shown beside it as the size of difference Box2D's own history makes.
 """
 
 from __future__ import annotations
@@ -21,6 +23,8 @@ THRESHOLD = 2.0
 def welch_t(a: np.ndarray, b: np.ndarray) -> float:
     """Welch's t of mean(b) - mean(a) (sample variances, n - 1); 0 when both are constant."""
     a, b = np.asarray(a, np.float64), np.asarray(b, np.float64)
+    if min(len(a), len(b)) < 2:
+        return math.nan  # no spread to measure
     se = math.sqrt(a.var(ddof=1) / len(a) + b.var(ddof=1) / len(b))
     diff = b.mean() - a.mean()
     return 0.0 if se == 0 else float(diff / se)
@@ -45,6 +49,7 @@ class Comparison:
 
     @property
     def ok(self) -> bool:
+        """No difference shown (False also when the statistic could not be computed)."""
         return abs(self.value) <= THRESHOLD
 
 
@@ -66,16 +71,20 @@ def compare_episodes(box2d: list, mujoco: list) -> list[Comparison]:
     return out
 
 
-def table(comparisons: list[Comparison], history: list[Comparison] | None = None) -> str:
+def table(
+    comparisons: list[Comparison],
+    history: list[Comparison] | None = None,
+    itself: list[Comparison] | None = None,
+) -> str:
     """Markdown: each quantity, both means ± std, the statistic and its verdict; ``history``
-    adds the same statistic against Box2D's seeds played one after another in one env."""
-    header = [
-        "quantity",
-        "Box2D (fresh env per seed)",
-        "MuJoCo",
-        "statistic",
-        f"abs(value) <= {THRESHOLD:g}",
-    ]
+    adds the same statistic against Box2D's seeds played one after another in one env, and
+    ``itself`` that Box2D against the fresh one."""
+    verdict = f"abs(value) <= {THRESHOLD:g}"
+    header = ["quantity", "Box2D (fresh env per seed)", "MuJoCo", "statistic", verdict]
+    if history is not None:
+        header.append("MuJoCo against Box2D in one env, seeds in a row")
+    if itself is not None:
+        header.append("Box2D in a row against Box2D fresh")
     rows = []
     for k, c in enumerate(comparisons):
         digits = 2 if c.what in ("fall rate", "speed (m/s)") else 1
@@ -86,7 +95,7 @@ def table(comparisons: list[Comparison], history: list[Comparison] | None = None
         if history is not None:
             h = history[k]
             row.append(f"{h.box2d.fmt(digits)}; {h.statistic} = {h.value:+.2f}")
+        if itself is not None:
+            row.append(f"{itself[k].statistic} = {itself[k].value:+.2f}")
         rows.append(row)
-    if history is not None:
-        header.append("against Box2D in one env, seeds in a row")
     return md_table(header, rows)

@@ -12,8 +12,8 @@
 
   The terrain is not in this file: bipedal_mj.model adds a window of mocap "tiles" (class
   "terrain"), boxes that the env moves under the walker as it walks, so that collision only ever
-  sees the ground segments near it. The lidar casts against the whole course in numpy
-  (bipedal_mj/lidar.py) and needs no geoms.
+  sees the ground segments near it. The lidar casts against the whole course in a numba
+  kernel (bipedal_mj/lidar.py) and needs no geoms.
 -->
 <mujoco model="planar_biped">
   <compiler angle="radian" autolimits="true"/>

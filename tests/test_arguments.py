@@ -93,24 +93,22 @@ def test_a_terrain_with_obstacles_needs_hardcore():
 @pytest.mark.parametrize("env_id", ["PlanarBiped-v0", "PlanarBipedHardcore-v0"])
 def test_terrain_saved_and_replayed_gives_the_same_course_and_episode(tmp_path, env_id):
     env = gym.make(env_id)
-    env.reset(seed=7)
-    course = env.unwrapped.terrain
-    course.save(tmp_path / "course.npz")
     actions = np.random.default_rng(0).uniform(-1, 1, (60, 4))
 
-    def play(options):
-        obs, _ = env.reset(seed=123, options=options)
-        out = [obs]
-        for a in actions:
-            out.append(env.step(a)[0])
-        return np.array(out)
+    def play(seed, options=None):
+        obs, _ = env.reset(seed=seed, options=options)
+        return np.array([obs] + [env.step(a)[0] for a in actions])
 
+    original = play(7)
+    course = env.unwrapped.terrain
+    course.save(tmp_path / "course.npz")
     replayed = load_terrain(tmp_path / "course.npz")
-    first = play({"terrain": replayed, "push": 1.5})
+    # The same course under the same seed is the same episode, to the last bit.
+    np.testing.assert_array_equal(play(7, {"terrain": replayed}), original)
+    # Under another seed the course is the saved one, and only the push is that seed's.
+    play(123, {"terrain": course.as_dict(), "push": 1.5})
     assert np.array_equal(env.unwrapped.terrain.y, course.y)
     assert np.array_equal(env.unwrapped.terrain.boxes, course.boxes)
-    np.testing.assert_array_equal(play({"terrain": course.as_dict(), "push": 1.5}), first)
-    # Seed 123 draws another course; the replayed one is seed 7's.
     env.reset(seed=123)
     assert not np.array_equal(env.unwrapped.terrain.y, course.y)
 
@@ -194,3 +192,49 @@ def test_evaluate_splits_test_and_validation_episodes_apart(capsys):
     test = {episode_seed(1000, g) for g in range(1000)}
     validation = {episode_seed(2000, g) for g in range(1000)}
     assert not test & validation
+
+
+def test_every_config_field_is_a_documented_train_flag():
+    import argparse
+    from dataclasses import fields
+
+    from agents.config import Config
+    from agents.config_flags import add_config_flags, config_changes, field_docs
+
+    parser = argparse.ArgumentParser()
+    add_config_flags(parser)
+    docs = field_docs()
+    for f in fields(Config):
+        assert docs.get(f.name), f"{f.name} has no docstring"
+        action = next(a for a in parser._actions if a.dest == f.name)
+        assert action.help and "%%" not in action.help % {}, f.name  # help renders
+    assert config_changes(parser.parse_args([])) == {}  # unset flags keep the preset's values
+    args = parser.parse_args(
+        ["--gamma", "0.99", "--no-anneal-lr", "--actor-hidden", "64", "32",
+         "--max-grad-norm", "none", "--target-kl", "0.02", "--env", "X-v0", "--steps", "7"]
+    )  # fmt: skip
+    assert config_changes(args) == {
+        "gamma": 0.99, "anneal_lr": False, "actor_hidden": (64, 32), "max_grad_norm": None,
+        "target_kl": 0.02, "env_id": "X-v0", "total_steps": 7,
+    }  # fmt: skip
+
+
+@pytest.mark.parametrize(
+    ("flags", "message"),
+    [
+        (["--actor-hidden", "-3"], "actor_hidden must be one or more positive widths"),
+        (["--checkpoint-every", "nan"], "checkpoint_every must be a finite number"),
+        (["--actor-lr", "-1"], "actor_lr must be > 0"),
+        (["--icm-beta", "2"], "icm_beta must be <= 1"),
+        (["--max-grad-norm", "0"], "max_grad_norm must be > 0"),
+    ],
+)
+def test_train_flags_are_checked_before_anything_is_built(flags, message, capsys, tmp_path):
+    out = tmp_path / "run"
+    code = None
+    try:
+        code = agents_main(["train", *flags, "--steps", "10", "--out", str(out)])
+    except SystemExit as exit_:  # argparse's own type errors
+        code = exit_.code
+    assert code == 2 and message in capsys.readouterr().err
+    assert not out.exists()

@@ -81,7 +81,7 @@ def test_readme_reports_the_committed_tables(name):
 
 @pytest.mark.slow
 @pytest.mark.parametrize("name", checkpoint.pretrained_names())
-def test_shipped_policies_solve_over_their_first_100_test_episodes(name):
+def test_shipped_policies_first_100_test_episodes_are_their_tables(name):
     from agents.evaluate import evaluate
 
     table = shipped_table(name)
