@@ -138,16 +138,7 @@ class PlanarBipedEnv(gym.Env):
         check_int("width", width, low=1)
         check_int("height", height, low=1)
         check_bool("draw_lidar", draw_lidar)
-        self.options = TaskOptions(
-            hardcore=hardcore,
-            forward_reward_weight=forward_reward_weight,
-            angle_penalty_weight=angle_penalty_weight,
-            ctrl_cost_weight=ctrl_cost_weight,
-            fall_penalty=fall_penalty,
-            terrain_roughness=terrain_roughness,
-            frame_skip=frame_skip,
-            contact_flag=contact_flag,
-        )
+        self.options = TaskOptions.pick(locals())
         self.render_mode = render_mode
         self.hardcore = hardcore
         self.physics = BipedPhysics(1, frame_skip, hardcore, contact_flag)

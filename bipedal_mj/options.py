@@ -48,6 +48,12 @@ class TaskOptions:
                 f"contact_flag must be one of {CONTACT_FLAGS}, got {self.contact_flag!r}"
             )
 
+    @classmethod
+    def pick(cls, arguments: dict[str, Any]) -> TaskOptions:
+        """The options among an env constructor's ``locals()`` (its other arguments are its
+        own), checked."""
+        return cls(**{name: arguments[name] for name in TASK_KEYWORDS})
+
     @property
     def weights(self) -> RewardWeights:
         return RewardWeights(

@@ -63,16 +63,7 @@ class PlanarBipedVectorEnv(VectorEnv):
         if max_episode_steps is not None:
             check_int("max_episode_steps", max_episode_steps, low=1)
         check_int("nthread", nthread, low=0)
-        self.options = TaskOptions(
-            hardcore=hardcore,
-            forward_reward_weight=forward_reward_weight,
-            angle_penalty_weight=angle_penalty_weight,
-            ctrl_cost_weight=ctrl_cost_weight,
-            fall_penalty=fall_penalty,
-            terrain_roughness=terrain_roughness,
-            frame_skip=frame_skip,
-            contact_flag=contact_flag,
-        )
+        self.options = TaskOptions.pick(locals())
         self.num_envs = num_envs
         self.max_episode_steps = max_episode_steps
         self.render_mode = None
