@@ -26,7 +26,7 @@ def main(argv: list[str] | None = None) -> int:
     sub.add_parser("compare", help="moved: python -m comparison", add_help=False)
     argv = sys.argv[1:] if argv is None else argv
     if argv[:1] == ["compare"]:
-        parser.error("the comparison with Box2D is its own command now: python -m comparison")
+        return _fail("the comparison with Box2D is its own command now: python -m comparison")
     args = parser.parse_args(argv)
 
     from bipedal_mj.record import record_video

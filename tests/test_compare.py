@@ -138,9 +138,9 @@ def test_cli_rejects_bad_arguments(capsys):
 def test_the_env_packages_old_compare_command_names_the_new_one(capsys):
     from bipedal_mj.__main__ import main
 
-    with pytest.raises(SystemExit):
-        main(["compare", "--episodes", "20"])
-    assert "python -m comparison" in capsys.readouterr().err
+    assert main(["compare", "--episodes", "20"]) == 2
+    err = capsys.readouterr().err
+    assert "python -m comparison" in err and len(err.strip().splitlines()) == 1
 
 
 def test_aligned_trajectories_start_in_the_same_state():
