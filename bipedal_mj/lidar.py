@@ -31,7 +31,8 @@ class Lidar:
 
     def __init__(self, n: int) -> None:
         self._ground_y: np.ndarray | None = None  # (n, TERRAIN_LENGTH) polyline heights
-        self._boxes = np.zeros((n, 0, 4))  # (n, most boxes, 4), sorted by x_min, NaN-padded
+        self._boxes = np.zeros((n, 0, 4))  # (n, most boxes, 4), sorted by x_min
+        self._edges = np.zeros((n, 0, 4, 4))  # their edges, box_edges(boxes)
         self._n_boxes = np.zeros(n, dtype=np.int64)
         self._n = n
 
@@ -40,12 +41,12 @@ class Lidar:
             self._ground_y = np.zeros((self._n, len(terrain.y)))
         self._ground_y[i] = terrain.y
         boxes = terrain.boxes[np.argsort(terrain.boxes[:, 0], kind="stable")]
-        if len(boxes) > self._boxes.shape[1]:
-            grown = np.full((self._n, len(boxes), 4), np.nan)
-            grown[:, : self._boxes.shape[1]] = self._boxes
-            self._boxes = grown
+        if len(boxes) > self._boxes.shape[1]:  # room for this course's boxes in every row
+            grow = ((0, 0), (0, len(boxes) - self._boxes.shape[1]))
+            self._boxes = np.pad(self._boxes, (*grow, (0, 0)))
+            self._edges = np.pad(self._edges, (*grow, (0, 0), (0, 0)))
         self._boxes[i, : len(boxes)] = boxes
-        self._boxes[i, len(boxes) :] = np.nan
+        self._edges[i, : len(boxes)] = box_edges(boxes)
         self._n_boxes[i] = len(boxes)
 
     def cast(self, x: np.ndarray, y: np.ndarray, ids: np.ndarray) -> np.ndarray:
@@ -53,9 +54,8 @@ class Lidar:
         assert self._ground_y is not None, "reset() every walker before casting"
         out = np.empty((len(ids), N_LIDAR))
         x, y = np.ascontiguousarray(x, dtype=np.float64), np.ascontiguousarray(y, dtype=np.float64)
-        _cast(
-            x, y, np.asarray(ids, dtype=np.int64), self._ground_y, self._boxes, self._n_boxes, out
-        )
+        ids = np.asarray(ids, dtype=np.int64)
+        _cast(x, y, ids, self._ground_y, self._boxes, self._edges, self._n_boxes, out)
         return out
 
 
@@ -77,7 +77,7 @@ def box_edges(boxes: np.ndarray) -> np.ndarray:
 
 
 @numba.njit(cache=True)
-def _cast(x, y, ids, ground_y, boxes, n_boxes, out):  # pragma: no cover (compiled)
+def _cast(x, y, ids, ground_y, boxes, edges, n_boxes, out):  # pragma: no cover (compiled)
     n_vertices = ground_y.shape[1]
     for row in range(len(ids)):
         i, xi, yi = ids[row], x[row], y[row]
@@ -98,10 +98,8 @@ def _cast(x, y, ids, ground_y, boxes, n_boxes, out):  # pragma: no cover (compil
                     continue  # behind the hull, out of every ray's reach
                 if x0 < xi < x1 and y0 < yi < y1:
                     continue  # Box2D's polygon cast misses a polygon the ray starts inside
-                t = min(t, _hit(xi, yi, dx, dy, x0, y0, x1, y0))  # bottom
-                t = min(t, _hit(xi, yi, dx, dy, x1, y0, x1, y1))  # right
-                t = min(t, _hit(xi, yi, dx, dy, x1, y1, x0, y1))  # top
-                t = min(t, _hit(xi, yi, dx, dy, x0, y1, x0, y0))  # left
+                for e in edges[i, j]:
+                    t = min(t, _hit(xi, yi, dx, dy, e[0], e[1], e[2], e[3]))
             out[row, k] = t
 
 
