@@ -7,8 +7,9 @@ from typing import Any
 
 import torch
 
-from agents.checkpoint import load_module_state
+from agents.checkpoint import describe_mismatch, load_module_state
 from agents.config import Config
+from agents.errors import CheckpointError
 from agents.icm import make_icm
 from agents.networks import Actor, Critic
 from agents.normalizer import IdentityNormalizer, RunningNormalizer
@@ -31,6 +32,11 @@ def architecture(cfg: Config, obs_dim: int, act_dim: int) -> dict[str, Any]:
             icm_feature_dim=cfg.icm_feature_dim,
         )
     return arch
+
+
+# What a run started from another run's networks must share with it (not the algorithm: a
+# PPO walker may start a PPO+ICM run).
+_TRANSFERRED = ("obs_dim", "act_dim", "actor_hidden", "critic_hidden", "normalize_obs")
 
 
 def _adam(module: torch.nn.Module, lr: float) -> torch.optim.Adam:
@@ -91,6 +97,18 @@ class Agent:
             "icm_opt": self.icm_opt.state_dict() if self.icm_opt is not None else None,
             "normalizer": self.normalizer.state_dict(),
         }
+
+    def start_from(self, payload: dict[str, Any], own_architecture: dict[str, Any]) -> None:
+        """Take a checkpoint's actor, critic and observation statistics (``Config.init_from``);
+        CheckpointError if their shapes differ from this agent's."""
+        theirs = {k: payload["architecture"].get(k) for k in _TRANSFERRED}
+        ours = {k: own_architecture[k] for k in _TRANSFERRED}
+        if theirs != ours:
+            diff = describe_mismatch(theirs, ours)
+            raise CheckpointError(f"init_from: the checkpoint's networks do not fit: {diff}")
+        load_module_state(self.actor, payload["actor"], "actor")
+        load_module_state(self.critic, payload["critic"], "critic")
+        self.normalizer.load_state_dict(payload["normalizer"])
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
         """Restore ``state_dict`` entries; CheckpointError names a part that does not fit."""

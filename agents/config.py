@@ -69,6 +69,11 @@ class Config:
     checkpoint_every: float = 60.0
     """Seconds of training between periodic checkpoints (taken at the next update boundary);
     a checkpoint is also written at the end.  0 = after every update."""
+    init_from: str | None = None
+    """A checkpoint (run directory, file or shipped name such as ``ppo``) whose actor, critic
+    and observation statistics the run starts from instead of fresh ones: a curriculum's next
+    stage, e.g. the normal-course walker on hardcore courses. Optimizers, curiosity and
+    counters start fresh; the networks' widths must match. None = fresh networks."""
 
     # --- PPO (the study's table) -----------------------------------------------------------
     batch_size: int = 1024

@@ -131,6 +131,8 @@ class Run:
         run_dir.mkdir(parents=True, exist_ok=True)
         run = cls(cfg.validate(), run_dir, log)
         try:
+            if cfg.init_from is not None:
+                run.agent.start_from(load_checkpoint(cfg.init_from), run.architecture)
             run.collector.reset()
             run._open_log(resumed=False)
         except Exception:

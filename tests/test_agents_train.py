@@ -181,6 +181,25 @@ def test_same_seed_same_result_other_seed_differs(tmp_path):
     assert _episodes(tmp_path / "a") == _episodes(tmp_path / "b")
 
 
+def test_init_from_starts_from_another_runs_networks(tmp_path):
+    from agents.train import Run
+
+    train(_cfg(total_steps=2048, seed=3), tmp_path / "first", progress=False)
+    first = load_checkpoint(tmp_path / "first")
+    # A curiosity run on top of a PPO walker: the networks carry over, the rest starts fresh.
+    cfg = _cfg(algo="ppo-icm", total_steps=2048, seed=5, init_from=str(tmp_path / "first"))
+    with Run.start(cfg, tmp_path / "second", log=lambda _: None) as run:
+        state = run.agent.state_dict()
+        for part in ("actor", "critic"):
+            for k, v in first[part].items():
+                assert torch.equal(state[part][k], v), (part, k)
+        # ... and its statistics, which have since seen the new envs' first observations.
+        assert state["normalizer"]["count"] == first["normalizer"]["count"] + cfg.num_envs
+        assert run.global_step == 0 and run.agent.icm is not None
+    with pytest.raises(CheckpointError, match="actor_hidden"):
+        Run.start(cfg.replace(actor_hidden=(64,)), tmp_path / "third", log=lambda _: None)
+
+
 def test_truncation_bootstraps_from_final_obs_value():
     # Short time limit, so episodes are cut (truncated) inside the rollout.
     envs = make_vector_env(ENV, 2, seed=0)
