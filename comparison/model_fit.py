@@ -19,7 +19,7 @@ from __future__ import annotations
 import functools
 import math
 import re
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -189,6 +189,8 @@ class Box2DRun:
     actions: np.ndarray
     obstacle_contacts: np.ndarray
     hardcore: bool = False
+    leg_contacts: np.ndarray | None = None  # (steps + 1, 2): the observation's ground flags
+    fell: bool = False  # the run ended in a fall (the hull touched the ground, or x < 0)
 
 
 # Bits of Box2DRun.obstacle_contacts: which walker parts touch an obstacle polygon.
@@ -216,20 +218,28 @@ def box2d_obstacle_contacts(env: gym.Env) -> int:
 
 
 def record_box2d_runs(
-    names: tuple[str, ...], seeds: Iterable[int], steps: int, hardcore: bool = False
+    names: tuple[str, ...],
+    seeds: Iterable[int],
+    steps: int,
+    hardcore: bool = False,
+    walkers: Mapping[str, Callable[[], Callable[[np.ndarray], np.ndarray]]] | None = None,
 ) -> list[Box2DRun]:
-    """Box2D's runs of every sequence in ``names`` ("heuristic" = its closed-loop walker)."""
+    """Box2D's runs of every sequence in ``names``: "heuristic" is its closed-loop walker, a
+    name in ``walkers`` a controller made fresh per run by ``walkers[name]()``, any other name
+    one of ``comparison.sequences``' open-loop sequences."""
     from bipedal_mj.heuristic import HeuristicWalker
 
+    walkers = {"heuristic": HeuristicWalker, **(walkers or {})}
     env = gym.make(BOX2D_ID, hardcore=hardcore, max_episode_steps=max(steps, 1))
     fixed = named_sequences(steps)
     runs = []
     for name in names:
         for seed in seeds:
             obs = aligned_start(env, seed)
-            policy = HeuristicWalker() if name == "heuristic" else None
+            policy = walkers[name]() if name in walkers else None
             states, readings, actions = [box2d_state(env)], [box2d_readings(env)], []
             contacts = [box2d_obstacle_contacts(env) if hardcore else 0]
+            legs, fell = [obs[[8, 13]]], False
             for t in range(steps):
                 action = policy(obs) if policy is not None else fixed[name][t]
                 obs, _, terminated, truncated, _ = env.step(action)
@@ -237,7 +247,9 @@ def record_box2d_runs(
                 states.append(box2d_state(env))
                 readings.append(box2d_readings(env))
                 contacts.append(box2d_obstacle_contacts(env) if hardcore else 0)
+                legs.append(obs[[8, 13]])
                 if terminated or truncated:
+                    fell = bool(env.unwrapped.game_over or env.unwrapped.hull.position[0] < 0)
                     break
             qpos, qvel = (np.array(part) for part in zip(*states, strict=True))
             runs.append(
@@ -250,6 +262,8 @@ def record_box2d_runs(
                     np.array(actions),
                     np.array(contacts),
                     hardcore,
+                    np.array(legs),
+                    fell,
                 )  # fmt: skip
             )
     env.close()

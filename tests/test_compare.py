@@ -212,3 +212,20 @@ def test_heuristic_comparison_states_each_statistic():
     assert [c.statistic for c in compared] == ["Welch t", "two-proportion z", "Welch t", "Welch t"]
     assert all(np.isfinite(c.value) for c in compared)
     assert "Welch t = " in table(compared) and "two-proportion z = " in table(compared)
+
+
+def test_policy_gap_on_a_shipped_walker_and_the_heuristic():
+    from comparison.policy_gap import PHASES, one_step_by_phase, replay_falls, walker_runs
+
+    runs = walker_runs("ppo", range(1), 120)
+    # The aligned start's zero step counts toward the run's time limit of 120 steps.
+    assert len(runs) == 1 and len(runs[0].actions) == 119 and not runs[0].fell
+    assert runs[0].leg_contacts.shape == (120, 2)
+    phases = one_step_by_phase(runs)
+    assert sum(phases[p]["share"] for p in PHASES) == pytest.approx(1.0)
+    assert phases["landings"]["per_100_steps"] > 0  # a walk lands its feet
+    # The heuristic walker falls on course 0 within 800 steps of Box2D (9 of 20 courses do).
+    fallen = [r for r in walker_runs("heuristic", range(3), 800) if r.fell]
+    assert fallen, "no Box2D fall to replay"
+    row = replay_falls("heuristic", fallen[:1], leads=(10,))["10"]
+    assert row["box2d_falls"] == 1 and row["replays_fell"] in (0, 1)
