@@ -215,4 +215,4 @@ class PlanarBipedEnv(gym.Env):
 
 def _first(info: dict[str, np.ndarray]) -> dict[str, Any]:
     """The first walker's entries of a batched info, as Python scalars."""
-    return {key: value[0].item() for key, value in info.items()}
+    return {key: value.item(0) for key, value in info.items()}

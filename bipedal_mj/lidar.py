@@ -49,6 +49,12 @@ class Lidar:
         self._edges[i, : len(boxes)] = box_edges(boxes)
         self._n_boxes[i] = len(boxes)
 
+    @property
+    def course(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(ground heights, boxes, their edges, box counts): what ``cast_row`` reads."""
+        assert self._ground_y is not None, "reset() every walker before casting"
+        return self._ground_y, self._boxes, self._edges, self._n_boxes
+
     def cast(self, x: np.ndarray, y: np.ndarray, ids: np.ndarray) -> np.ndarray:
         """Fractions of LIDAR_RANGE to the closest hit from each (x, y), (len(ids), N_LIDAR)."""
         assert self._ground_y is not None, "reset() every walker before casting"
@@ -78,29 +84,34 @@ def box_edges(boxes: np.ndarray) -> np.ndarray:
 
 @numba.njit(cache=True)
 def _cast(x, y, ids, ground_y, boxes, edges, n_boxes, out):  # pragma: no cover (compiled)
-    n_vertices = ground_y.shape[1]
     for row in range(len(ids)):
-        i, xi, yi = ids[row], x[row], y[row]
-        # From the segment under the hull on, as far as the rays reach.
-        first = min(max(int(xi // TERRAIN_STEP), 0), n_vertices - 2)
-        for k in range(N_LIDAR):
-            dx, dy = _DX[k], _DY[k]
-            t = 1.0
-            for s in range(first, first + _N_SEGMENTS):
-                a, b = min(s, n_vertices - 1), min(s + 1, n_vertices - 1)
-                ax, bx = a * TERRAIN_STEP, b * TERRAIN_STEP
-                t = min(t, _hit(xi, yi, dx, dy, ax, ground_y[i, a], bx, ground_y[i, b]))
-            for j in range(n_boxes[i]):
-                x0, y0, x1, y1 = boxes[i, j, 0], boxes[i, j, 1], boxes[i, j, 2], boxes[i, j, 3]
-                if x0 > xi + LIDAR_RANGE:
-                    break  # sorted by x_min: none further on is in reach
-                if x1 < xi:
-                    continue  # behind the hull, out of every ray's reach
-                if x0 < xi < x1 and y0 < yi < y1:
-                    continue  # Box2D's polygon cast misses a polygon the ray starts inside
-                for e in edges[i, j]:
-                    t = min(t, _hit(xi, yi, dx, dy, e[0], e[1], e[2], e[3]))
-            out[row, k] = t
+        cast_row(x[row], y[row], ids[row], ground_y, boxes, edges, n_boxes, out[row])
+
+
+@numba.njit(cache=True, inline="always")
+def cast_row(x, y, i, ground_y, boxes, edges, n_boxes, out):  # pragma: no cover (compiled)
+    """Walker ``i``'s N_LIDAR fractions from (x, y) into ``out``, on the arrays of ``course``."""
+    n_vertices = ground_y.shape[1]
+    # From the segment under the hull on, as far as the rays reach.
+    first = min(max(int(x // TERRAIN_STEP), 0), n_vertices - 2)
+    for k in range(N_LIDAR):
+        dx, dy = _DX[k], _DY[k]
+        t = 1.0
+        for s in range(first, first + _N_SEGMENTS):
+            a, b = min(s, n_vertices - 1), min(s + 1, n_vertices - 1)
+            ax, bx = a * TERRAIN_STEP, b * TERRAIN_STEP
+            t = min(t, _hit(x, y, dx, dy, ax, ground_y[i, a], bx, ground_y[i, b]))
+        for j in range(n_boxes[i]):
+            x0, y0, x1, y1 = boxes[i, j, 0], boxes[i, j, 1], boxes[i, j, 2], boxes[i, j, 3]
+            if x0 > x + LIDAR_RANGE:
+                break  # sorted by x_min: none further on is in reach
+            if x1 < x:
+                continue  # behind the hull, out of every ray's reach
+            if x0 < x < x1 and y0 < y < y1:
+                continue  # Box2D's polygon cast misses a polygon the ray starts inside
+            for e in edges[i, j]:
+                t = min(t, _hit(x, y, dx, dy, e[0], e[1], e[2], e[3]))
+        out[k] = t
 
 
 @numba.njit(cache=True, inline="always")

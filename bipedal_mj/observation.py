@@ -66,14 +66,21 @@ def observe(r: Readings, leg_contacts: np.ndarray, lidar: np.ndarray) -> np.ndar
 @numba.njit(cache=True)
 def _observe(angle, omega, vx, vy, joint_angles, joint_speeds, contacts, lidar, obs):
     for i in range(len(angle)):  # pragma: no cover (compiled)
-        obs[i, 0] = angle[i]
-        obs[i, 1] = (2.0 / FPS) * omega[i]
-        obs[i, 2] = _VX * vx[i]
-        obs[i, 3] = _VY * vy[i]
-        for j in range(4):
-            obs[i, _ANGLE_COLUMNS[j]] = joint_angles[i, j] + _ANGLE_OFFSET[j]
-            obs[i, _SPEED_COLUMNS[j]] = joint_speeds[i, j] * _SPEED_SCALE[j]
-        for leg in range(2):
-            obs[i, _CONTACT_COLUMNS[leg]] = contacts[i, leg]
-        for k in range(N_LIDAR):
-            obs[i, 14 + k] = lidar[i, k]
+        observe_row(angle[i], omega[i], vx[i], vy[i], joint_angles[i], joint_speeds[i],
+                    contacts[i], lidar[i], obs[i])  # fmt: skip
+
+
+@numba.njit(cache=True, inline="always")
+def observe_row(angle, omega, vx, vy, joint_angles, joint_speeds, contacts, lidar, obs):
+    """One walker's observation into ``obs`` (24,) from its readings, flags and lidar."""
+    obs[0] = angle  # pragma: no cover (compiled)
+    obs[1] = (2.0 / FPS) * omega
+    obs[2] = _VX * vx
+    obs[3] = _VY * vy
+    for j in range(4):
+        obs[_ANGLE_COLUMNS[j]] = joint_angles[j] + _ANGLE_OFFSET[j]
+        obs[_SPEED_COLUMNS[j]] = joint_speeds[j] * _SPEED_SCALE[j]
+    for leg in range(2):
+        obs[_CONTACT_COLUMNS[leg]] = contacts[leg]
+    for k in range(N_LIDAR):
+        obs[14 + k] = lidar[k]

@@ -120,8 +120,8 @@ class BipedPhysics:
         self._lidar = Lidar(n)
         self._start = load_start_state()
         hull = self.index.hull_body
-        self._hull_origin = self.model.body_pos[hull][[0, 2]].copy()  # where qpos = 0
-        self._hull_com = self.model.body_ipos[hull][[0, 2]].copy()  # in the hull frame
+        self.hull_origin = self.model.body_pos[hull][[0, 2]].copy()  # where qpos = 0
+        self.hull_com = self.model.body_ipos[hull][[0, 2]].copy()  # in the hull frame
         self.terrains: list[Terrain | None] = [None] * n
         n_tiles = self._ground[0].n_tiles + self._obstacles[0].n_tiles
         self._hull_sensor = self.index.hull_contact_sensor
@@ -154,38 +154,32 @@ class BipedPhysics:
     def step(self, actions: np.ndarray) -> StepEvents:
         """Advance every walker one control step under ``actions``, (n, 4) clipped to [-1, 1]."""
         # Box2D's motor: speed SPEED * sign(a) with torque up to MOTORS_TORQUE * |a|.
-        self._rotor_speeds[:] = MOTOR_SPEEDS * np.sign(actions)
-        self._motor_torque_limits[:] = MOTORS_TORQUE * np.abs(actions)
+        _drive(actions, self._rotor_speeds, self._motor_torque_limits)
         self._place_tiles()
         start_time = self._time.copy()
         record = self.batch.rollout(self.frame_skip, record=("sensordata", _TIME), out=self._record)
         sensors = record["sensordata"]
-        # A substep's record holds the sensors of the state it started from (the first
-        # substep's: the contacts at the end of the previous control step); the hull is checked
-        # at every substep.
-        hull_contact = (sensors[:, :, self._hull_sensor] > 0).any(axis=1)
         self._legs.update(sensors, self._tile_pieces)
+        hull_contact, diverged = np.empty(self.n, dtype=bool), np.empty(self.n, dtype=bool)
         # A walker whose state went bad stops stepping, so its clock stops short.
         expected = start_time + (self.frame_skip - 0.5) * self.model.opt.timestep
-        diverged = record[_TIME][:, -1, 0] < expected
+        _events(sensors, self._hull_sensor, record[_TIME], expected, hull_contact, diverged)
         return StepEvents(hull_contact, diverged)
 
     def _place_tiles(self, ids: np.ndarray | None = None) -> None:
         """Slide the windows of walkers ``ids`` (all when None) to where their hulls are."""
-        rows = slice(None) if ids is None else ids
-        ends = (self.qpos[rows, 0] + self._hull_origin[0])[:, None] + _WINDOW  # (n, [lo, hi])
+        rows = np.arange(self.n) if ids is None else ids
+        moved = np.empty(len(rows), dtype=np.int64)
         # Every piece starts and ends on a multiple of TERRAIN_STEP, so the window's pieces
         # change only when one of its ends crosses into another step.
-        cells = (ends // TERRAIN_STEP).astype(np.int64)
-        for row in np.flatnonzero((cells != self._cells[rows]).any(axis=1)):
-            i = row if ids is None else ids[row]
-            lo, hi = ends[row]
+        for i in moved[: _moved(self.qpos, rows, self.hull_origin[0], self._cells, moved)]:
+            x = self.qpos[i, 0] + self.hull_origin[0]
+            lo, hi = x + _WINDOW[0], x + _WINDOW[1]
             self._ground[i].update(lo, hi)
             self._obstacles[i].update(lo, hi)
             self._tile_pieces[i] = np.concatenate(
                 [self._ground[i].placed, self._obstacles[i].placed + _OBSTACLE_PIECE]
             )
-        self._cells[rows] = cells
 
     # -- snapshots -----------------------------------------------------------------------------
 
@@ -245,35 +239,80 @@ class BipedPhysics:
     def readings(self, ids=None) -> Readings:
         """The walkers' (all, or ``ids``) state now, in Box2D's frames and signs; copies."""
         rows = np.arange(self.n) if ids is None else np.asarray(ids, dtype=np.int64)
-        out = np.empty((len(rows), _N_READINGS))
-        _read(self.qpos, self.qvel, rows, self._hull_origin, self._hull_com, out)
+        out = np.empty((len(rows), N_READINGS))
+        _read(self.qpos, self.qvel, rows, self.hull_origin, self.hull_com, out)
         return Readings(*out[:, :6].T, joint_angles=out[:, 6:10], joint_speeds=out[:, 10:])
 
     def lidar(self, ids=None) -> np.ndarray:
         """The 10 lidar fractions from each hull's origin, (len(ids), 10)."""
         rows = np.arange(self.n) if ids is None else np.asarray(ids)
-        x = self.qpos[rows, 0] + self._hull_origin[0]
-        y = self.qpos[rows, 1] + self._hull_origin[1]
+        x = self.qpos[rows, 0] + self.hull_origin[0]
+        y = self.qpos[rows, 1] + self.hull_origin[1]
         return self._lidar.cast(x, y, rows)
+
+    @property
+    def lidar_course(self) -> tuple[np.ndarray, ...]:
+        """The courses as the lidar's compiled kernel reads them (``Lidar.course``)."""
+        return self._lidar.course
 
     def data(self, i: int = 0) -> mujoco.MjData:
         """A copy of walker ``i``'s MjData, to render it or pass it to any MuJoCo function."""
         return self.batch.get_data(i)
 
 
-_N_READINGS = 14  # Readings' columns: six scalars, then four joint angles and four speeds
+N_READINGS = 14  # Readings' columns: six scalars, then four joint angles and four speeds
 
 
 @numba.njit(cache=True)
 def _read(qpos, qvel, rows, origin, com, out):  # pragma: no cover (compiled)
     for row in range(len(rows)):
-        q, v = qpos[rows[row]], qvel[rows[row]]
-        angle, omega = q[2], v[2]
-        # Box2D's linearVelocity is the centre of mass's: v_com = v_origin + omega x r_com.
-        c, s = np.cos(angle), np.sin(angle)
-        rx = c * com[0] - s * com[1]
-        ry = s * com[0] + c * com[1]
-        out[row, 0], out[row, 1] = q[0] + origin[0], q[1] + origin[1]
-        out[row, 2], out[row, 3] = angle, omega
-        out[row, 4], out[row, 5] = v[0] - omega * ry, v[1] + omega * rx
-        out[row, 6:10], out[row, 10:14] = q[3:7], v[3:7]
+        read_row(qpos[rows[row]], qvel[rows[row]], origin, com, out[row])
+
+
+@numba.njit(cache=True, inline="always")
+def read_row(q, v, origin, com, out):  # pragma: no cover (compiled)
+    """One walker's ``Readings`` row (``N_READINGS`` values) from its qpos and qvel."""
+    angle, omega = q[2], v[2]
+    # Box2D's linearVelocity is the centre of mass's: v_com = v_origin + omega x r_com.
+    c, s = np.cos(angle), np.sin(angle)
+    rx = c * com[0] - s * com[1]
+    ry = s * com[0] + c * com[1]
+    out[0], out[1] = q[0] + origin[0], q[1] + origin[1]
+    out[2], out[3] = angle, omega
+    out[4], out[5] = v[0] - omega * ry, v[1] + omega * rx
+    out[6:10], out[10:14] = q[3:7], v[3:7]
+
+
+@numba.njit(cache=True)
+def _drive(actions, rotor_speeds, torque_limits):  # pragma: no cover (compiled)
+    """Box2D's motor inputs: each rotor spun at SPEED * sign(a), torque bounded by 80 |a|."""
+    for i in range(actions.shape[0]):
+        for j in range(actions.shape[1]):
+            a = actions[i, j]
+            rotor_speeds[i, j] = MOTOR_SPEEDS[j] * np.sign(a)
+            torque_limits[i, j] = MOTORS_TORQUE * abs(a)
+
+
+@numba.njit(cache=True)
+def _moved(qpos, rows, origin_x, cells, moved):  # pragma: no cover (compiled)
+    """Store the terrain steps that walkers ``rows``' windows now end in; put the walkers whose
+    window ends moved into ``moved`` and return how many there are."""
+    count = 0
+    for i in rows:
+        x = qpos[i, 0] + origin_x
+        lo, hi = (x + _WINDOW[0]) // TERRAIN_STEP, (x + _WINDOW[1]) // TERRAIN_STEP
+        if lo != cells[i, 0] or hi != cells[i, 1]:
+            cells[i, 0], cells[i, 1] = lo, hi
+            moved[count] = i
+            count += 1
+    return count
+
+
+@numba.njit(cache=True)
+def _events(sensors, hull_sensor, times, expected, hull_contact, diverged):  # pragma: no cover
+    """Whether each walker's hull touched the ground at a substep, and whether it stopped short."""
+    for i in range(sensors.shape[0]):
+        hull_contact[i] = False
+        for k in range(sensors.shape[1]):
+            hull_contact[i] |= sensors[i, k, hull_sensor] > 0
+        diverged[i] = times[i, -1, 0] < expected[i]

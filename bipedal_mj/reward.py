@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 from bipedal_mj.constants import MOTORS_TORQUE, SCALE
@@ -21,28 +22,23 @@ class RewardWeights:
     fall: float = -100.0  # replaces the step's reward when the walker falls or walks off
 
 
-def reward_terms(
-    weights: RewardWeights,
-    x: np.ndarray,
-    prev_x: np.ndarray,
-    angle: np.ndarray,
-    prev_angle: np.ndarray,
-    actions: np.ndarray,
-    fell: np.ndarray,
-) -> dict[str, np.ndarray]:
-    """Each walker's reward terms, (n,) each; their sum is the reward.
+def weight_array(weights: RewardWeights) -> np.ndarray:
+    """The weights in ``reward_row``'s order: forward, angle, ctrl, fall."""
+    return np.array([weights.forward, weights.angle, weights.ctrl, weights.fall])
 
-    As in Box2D, a fall's reward is the fall penalty alone, so the other terms are zero then.
-    """
-    terms = {
-        "reward_forward": weights.forward * (x - prev_x),
-        "reward_angle": -weights.angle * (np.abs(angle) - np.abs(prev_angle)),
-        # actions are clipped to [-1, 1], as Box2D clips |a| here
-        "reward_ctrl": -weights.ctrl * np.abs(actions).sum(axis=-1),
-        "reward_fall": np.zeros_like(x),
-    }
-    if fell.any():
-        for key in terms:
-            terms[key] = np.where(fell, 0.0, terms[key])
-        terms["reward_fall"] = np.where(fell, weights.fall, 0.0)
-    return terms
+
+@numba.njit(cache=True, inline="always")
+def reward_row(weights, x, prev_x, angle, prev_angle, action, fell, terms):  # pragma: no cover
+    """One walker's reward terms for a step into ``terms``, in ``REWARD_TERMS`` order; their
+    sum is the reward. ``action`` is clipped to [-1, 1], as Box2D clips |a| for the torque
+    cost. As in Box2D, a fall's reward is the fall penalty alone."""
+    if fell:
+        terms[0], terms[1], terms[2], terms[3] = 0.0, 0.0, 0.0, weights[3]
+        return
+    effort = 0.0
+    for a in action:
+        effort += abs(a)
+    terms[0] = weights[0] * (x - prev_x)
+    terms[1] = -weights[1] * (abs(angle) - abs(prev_angle))
+    terms[2] = -weights[2] * effort
+    terms[3] = 0.0

@@ -8,13 +8,15 @@ from __future__ import annotations
 
 from typing import Any
 
+import numba
 import numpy as np
 from gymnasium import spaces
 
 from bipedal_mj.constants import INITIAL_RANDOM, TERRAIN_END_X
-from bipedal_mj.observation import observe
-from bipedal_mj.physics import BipedPhysics
-from bipedal_mj.reward import REWARD_TERMS, RewardWeights, reward_terms
+from bipedal_mj.lidar import cast_row
+from bipedal_mj.observation import OBS_SIZE, observe, observe_row
+from bipedal_mj.physics import N_READINGS, BipedPhysics, read_row
+from bipedal_mj.reward import REWARD_TERMS, RewardWeights, reward_row, weight_array
 from bipedal_mj.terrain import Terrain, generate_terrain
 
 ACTION_SHAPE = (4,)  # hip 1, knee 1, hip 2, knee 2
@@ -39,6 +41,7 @@ class BipedTask:
     ) -> None:
         self.physics = physics
         self.weights = weights
+        self._weights = weight_array(weights)
         self.hardcore = hardcore
         self.terrain_roughness = terrain_roughness
         n = physics.n
@@ -75,28 +78,30 @@ class BipedTask:
 
     def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict]:
         """Step every walker under ``actions`` (n, 4), already checked and clipped."""
-        events = self.physics.step(actions)
-        previous = self.last_obs.copy()
-        obs, readings = self._observe(np.arange(self.physics.n))
-        x, angle = readings.x, readings.angle
-        fallen = events.hull_contact | (x < 0)
-        prev_x, prev_angle = self._prev_x, self._prev_angle
-        terms = reward_terms(self.weights, x, prev_x, angle, prev_angle, actions, fallen)
-        self._prev_x, self._prev_angle = x, angle
-        reward = sum(terms[k] for k in REWARD_TERMS)
-        terminated = fallen | (x > TERRAIN_END_X)
-        info: dict[str, Any] = {"x_position": x, "x_velocity": readings.vx, "fallen": fallen}
-        info["diverged"] = events.diverged
-        info.update(terms)
+        physics, n = self.physics, self.physics.n
+        events = physics.step(actions)
+        readings = np.empty((n, N_READINGS))
+        obs = np.empty((n, OBS_SIZE), dtype=np.float32)
+        terms, reward = np.empty((n, len(REWARD_TERMS))), np.empty(n)
+        fallen, terminated = np.empty(n, dtype=bool), np.empty(n, dtype=bool)
+        _outcomes(
+            physics.qpos, physics.qvel, physics.hull_origin, physics.hull_com,
+            physics.leg_contacts, *physics.lidar_course, self._weights, actions,
+            events.hull_contact, self._prev_x, self._prev_angle,
+            readings, self.lidar, obs, terms, reward, fallen, terminated,
+        )  # fmt: skip
+        info: dict[str, Any] = {"x_position": readings[:, 0], "x_velocity": readings[:, 4]}
+        info.update(fallen=fallen, diverged=events.diverged)
+        info.update({key: terms[:, k] for k, key in enumerate(REWARD_TERMS)})
         if events.diverged.any():
             # The state is meaningless; end there rather than hand NaN or a teleport on.
             bad = events.diverged
-            obs[bad] = previous[bad]
-            reward = np.where(bad, 0.0, reward)
-            terminated = terminated | bad
-            info["fallen"] = fallen & ~bad
-            for key in REWARD_TERMS:
-                info[key] = np.where(bad, 0.0, terms[key])
+            obs[bad] = self.last_obs[bad]
+            reward[bad] = 0.0
+            terminated |= bad
+            fallen &= ~bad
+            terms[bad] = 0.0
+        self.last_obs = obs.copy()
         return obs, reward, terminated, info
 
     def get_state(self) -> dict:
@@ -136,3 +141,23 @@ def check_actions(actions: Any, shape: tuple[int, ...]) -> np.ndarray:
     if not np.isfinite(a).all():  # checked before anything is stepped
         raise ValueError(f"action must be finite, got {a.tolist()}")
     return a.clip(-1.0, 1.0)
+
+
+@numba.njit(cache=True)
+def _outcomes(
+    qpos, qvel, origin, com, flags, ground_y, boxes, edges, n_boxes, weights, actions,
+    hull_contact, prev_x, prev_angle, readings, lidar, obs, terms, reward, fallen, terminated,
+):  # fmt: skip  # pragma: no cover (compiled)
+    """A step's readings, lidar, observation, reward terms and episode ends, per walker, in
+    one pass; ``prev_x`` and ``prev_angle`` move on to this step's."""
+    for i in range(len(qpos)):
+        r = readings[i]
+        read_row(qpos[i], qvel[i], origin, com, r)
+        x, angle = r[0], r[2]
+        cast_row(x, r[1], i, ground_y, boxes, edges, n_boxes, lidar[i])
+        observe_row(angle, r[3], r[4], r[5], r[6:10], r[10:14], flags[i], lidar[i], obs[i])
+        fallen[i] = hull_contact[i] or x < 0
+        reward_row(weights, x, prev_x[i], angle, prev_angle[i], actions[i], fallen[i], terms[i])
+        reward[i] = 0.0 + terms[i, 0] + terms[i, 1] + terms[i, 2] + terms[i, 3]
+        terminated[i] = fallen[i] or x > TERRAIN_END_X
+        prev_x[i], prev_angle[i] = x, angle
