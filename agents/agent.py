@@ -108,7 +108,9 @@ class Agent:
             raise CheckpointError(f"init_from: the checkpoint's networks do not fit: {diff}")
         load_module_state(self.actor, payload["actor"], "actor")
         load_module_state(self.critic, payload["critic"], "critic")
+        clip = self.normalizer.clip
         self.normalizer.load_state_dict(payload["normalizer"])
+        self.normalizer.clip = clip  # this run's obs_clip, not the checkpoint's
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
         """Restore ``state_dict`` entries; CheckpointError names a part that does not fit."""

@@ -72,8 +72,9 @@ class Config:
     init_from: str | None = None
     """A checkpoint (run directory, file or shipped name such as ``ppo``) whose actor, critic
     and observation statistics the run starts from instead of fresh ones: a curriculum's next
-    stage, e.g. the normal-course walker on hardcore courses. Optimizers, curiosity and
-    counters start fresh; the networks' widths must match. None = fresh networks."""
+    stage, e.g. the normal-course walker on hardcore courses. The actor's log sigma comes with
+    it (``log_std_init`` is not used); optimizers, curiosity and counters start fresh; the
+    networks' widths must match. None = fresh networks."""
 
     # --- PPO (the study's table) -----------------------------------------------------------
     batch_size: int = 1024

@@ -71,9 +71,11 @@ def _observe(angle, omega, vx, vy, joint_angles, joint_speeds, contacts, lidar, 
 
 
 @numba.njit(cache=True, inline="always")
-def observe_row(angle, omega, vx, vy, joint_angles, joint_speeds, contacts, lidar, obs):
+def observe_row(
+    angle, omega, vx, vy, joint_angles, joint_speeds, contacts, lidar, obs
+):  # pragma: no cover
     """One walker's observation into ``obs`` (24,) from its readings, flags and lidar."""
-    obs[0] = angle  # pragma: no cover (compiled)
+    obs[0] = angle
     obs[1] = (2.0 / FPS) * omega
     obs[2] = _VX * vx
     obs[3] = _VY * vy

@@ -172,7 +172,8 @@ class BipedPhysics:
         moved = np.empty(len(rows), dtype=np.int64)
         # Every piece starts and ends on a multiple of TERRAIN_STEP, so the window's pieces
         # change only when one of its ends crosses into another step.
-        for i in moved[: _moved(self.qpos, rows, self.hull_origin[0], self._cells, moved)]:
+        count = _windows_that_moved(self.qpos, rows, self.hull_origin[0], self._cells, moved)
+        for i in moved[:count]:
             x = self.qpos[i, 0] + self.hull_origin[0]
             lo, hi = x + _WINDOW[0], x + _WINDOW[1]
             self._ground[i].update(lo, hi)
@@ -289,17 +290,21 @@ def _drive(actions, rotor_speeds, torque_limits):  # pragma: no cover (compiled)
     for i in range(actions.shape[0]):
         for j in range(actions.shape[1]):
             a = actions[i, j]
-            rotor_speeds[i, j] = MOTOR_SPEEDS[j] * np.sign(a)
+            sign = 1.0 if a > 0 else -1.0 if a < 0 else 0.0  # as np.sign, but -0.0 gives 0.0
+            rotor_speeds[i, j] = MOTOR_SPEEDS[j] * sign
             torque_limits[i, j] = MOTORS_TORQUE * abs(a)
 
 
 @numba.njit(cache=True)
-def _moved(qpos, rows, origin_x, cells, moved):  # pragma: no cover (compiled)
+def _windows_that_moved(qpos, rows, origin_x, cells, moved):  # pragma: no cover (compiled)
     """Store the terrain steps that walkers ``rows``' windows now end in; put the walkers whose
-    window ends moved into ``moved`` and return how many there are."""
+    window ends moved into ``moved`` and return how many there are. A walker whose state blew
+    up (x not finite) keeps its window."""
     count = 0
     for i in rows:
         x = qpos[i, 0] + origin_x
+        if not np.isfinite(x):
+            continue
         lo, hi = (x + _WINDOW[0]) // TERRAIN_STEP, (x + _WINDOW[1]) // TERRAIN_STEP
         if lo != cells[i, 0] or hi != cells[i, 1]:
             cells[i, 0], cells[i, 1] = lo, hi

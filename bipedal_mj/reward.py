@@ -30,8 +30,8 @@ def weight_array(weights: RewardWeights) -> np.ndarray:
 @numba.njit(cache=True, inline="always")
 def reward_row(weights, x, prev_x, angle, prev_angle, action, fell, terms):  # pragma: no cover
     """One walker's reward terms for a step into ``terms``, in ``REWARD_TERMS`` order; their
-    sum is the reward. ``action`` is clipped to [-1, 1], as Box2D clips |a| for the torque
-    cost. As in Box2D, a fall's reward is the fall penalty alone."""
+    sum is the reward. ``action`` must already be clipped to [-1, 1], as Box2D clips |a| for
+    the torque cost. As in Box2D, a fall's reward is the fall penalty alone."""
     if fell:
         terms[0], terms[1], terms[2], terms[3] = 0.0, 0.0, 0.0, weights[3]
         return

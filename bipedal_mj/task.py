@@ -6,6 +6,8 @@ Both the single env (``bipedal_mj.env``, n = 1) and the native vector env
 
 from __future__ import annotations
 
+import hashlib
+from pathlib import Path
 from typing import Any
 
 import numba
@@ -41,7 +43,7 @@ class BipedTask:
     ) -> None:
         self.physics = physics
         self.weights = weights
-        self._weights = weight_array(weights)
+        self._weight_row = weight_array(weights)
         self.hardcore = hardcore
         self.terrain_roughness = terrain_roughness
         n = physics.n
@@ -86,7 +88,7 @@ class BipedTask:
         fallen, terminated = np.empty(n, dtype=bool), np.empty(n, dtype=bool)
         _outcomes(
             physics.qpos, physics.qvel, physics.hull_origin, physics.hull_com,
-            physics.leg_contacts, *physics.lidar_course, self._weights, actions,
+            physics.leg_contacts, *physics.lidar_course, self._weight_row, actions,
             events.hull_contact, self._prev_x, self._prev_angle,
             readings, self.lidar, obs, terms, reward, fallen, terminated,
         )  # fmt: skip
@@ -143,21 +145,45 @@ def check_actions(actions: Any, shape: tuple[int, ...]) -> np.ndarray:
     return a.clip(-1.0, 1.0)
 
 
-@numba.njit(cache=True)
-def _outcomes(
-    qpos, qvel, origin, com, flags, ground_y, boxes, edges, n_boxes, weights, actions,
-    hull_contact, prev_x, prev_angle, readings, lidar, obs, terms, reward, fallen, terminated,
-):  # fmt: skip  # pragma: no cover (compiled)
-    """A step's readings, lidar, observation, reward terms and episode ends, per walker, in
-    one pass; ``prev_x`` and ``prev_angle`` move on to this step's."""
-    for i in range(len(qpos)):
-        r = readings[i]
-        read_row(qpos[i], qvel[i], origin, com, r)
-        x, angle = r[0], r[2]
-        cast_row(x, r[1], i, ground_y, boxes, edges, n_boxes, lidar[i])
-        observe_row(angle, r[3], r[4], r[5], r[6:10], r[10:14], flags[i], lidar[i], obs[i])
-        fallen[i] = hull_contact[i] or x < 0
-        reward_row(weights, x, prev_x[i], angle, prev_angle[i], actions[i], fallen[i], terms[i])
-        reward[i] = 0.0 + terms[i, 0] + terms[i, 1] + terms[i, 2] + terms[i, 3]
-        terminated[i] = fallen[i] or x > TERRAIN_END_X
-        prev_x[i], prev_angle[i] = x, angle
+def _inlined_sources_digest() -> int:
+    """A digest of the modules whose compiled functions ``_outcomes`` inlines.
+
+    numba's on-disk cache checks only the source file of the function it caches, so an edit of
+    ``reward_row`` (say) would leave a stale ``_outcomes`` in the cache. The digest is a value in
+    ``_outcomes``'s closure, which numba's cache key includes: an edit of any of these files
+    makes a new key, and so a fresh compile.
+    """
+    from bipedal_mj import constants, lidar, observation, physics, reward
+
+    digest = hashlib.sha256()
+    for module in (constants, lidar, observation, physics, reward):
+        digest.update(Path(module.__file__).read_bytes())
+    return int.from_bytes(digest.digest()[:7], "little")
+
+
+def _compile_outcomes(inlined_sources: int):
+    @numba.njit(cache=True)
+    def outcomes(
+        qpos, qvel, origin, com, flags, ground_y, boxes, edges, n_boxes, weights, actions,
+        hull_contact, prev_x, prev_angle, readings, lidar, obs, terms, reward, fallen, terminated,
+    ):  # fmt: skip  # pragma: no cover (compiled)
+        """A step's readings, lidar, observation, reward terms and episode ends, per walker, in
+        one pass; ``prev_x`` and ``prev_angle`` move on to this step's."""
+        inlined_sources  # noqa: B018 -- read, so that it is in the closure (the cache key)
+        for i in range(len(qpos)):
+            r = readings[i]
+            read_row(qpos[i], qvel[i], origin, com, r)
+            x, angle = r[0], r[2]
+            cast_row(x, r[1], i, ground_y, boxes, edges, n_boxes, lidar[i])
+            observe_row(angle, r[3], r[4], r[5], r[6:10], r[10:14], flags[i], lidar[i], obs[i])
+            fallen[i] = hull_contact[i] or x < 0
+            reward_row(weights, x, prev_x[i], angle, prev_angle[i], actions[i], fallen[i], terms[i])
+            # Summed as Python's sum() of the terms did, from 0.0 (so -0.0 reads 0.0).
+            reward[i] = 0.0 + terms[i, 0] + terms[i, 1] + terms[i, 2] + terms[i, 3]
+            terminated[i] = fallen[i] or x > TERRAIN_END_X
+            prev_x[i], prev_angle[i] = x, angle
+
+    return outcomes
+
+
+_outcomes = _compile_outcomes(_inlined_sources_digest())

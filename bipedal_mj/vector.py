@@ -1,11 +1,12 @@
 """The native vector env: ``gymnasium.make_vec("PlanarBiped-v0", num_envs=N)``.
 
 All N walkers step together from C (``mujoco.batch``); observations, rewards and episode ends
-are computed in numpy over the batch. It behaves exactly like Gymnasium's ``SyncVectorEnv``
-over N ``PlanarBiped-v0`` envs with ``autoreset_mode=SAME_STEP``: a finished episode is reset in
-the step that ends it, the returned observation and info are the new episode's, and the last
-observation and info of the old one are in ``info["final_obs"]`` and ``info["final_info"]``
-(with ``_final_obs`` / ``_final_info`` masks). ``reset(seed=s)`` seeds env i with ``s + i``.
+are computed for the whole batch in one compiled pass (``bipedal_mj.task``). It behaves exactly
+like Gymnasium's ``SyncVectorEnv`` over N ``PlanarBiped-v0`` envs with
+``autoreset_mode=SAME_STEP``: a finished episode is reset in the step that ends it, the
+returned observation and info are the new episode's, and the last observation and info of the
+old one are in ``info["final_obs"]`` and ``info["final_info"]`` (with ``_final_obs`` /
+``_final_info`` masks). ``reset(seed=s)`` seeds env i with ``s + i``.
 """
 
 from __future__ import annotations

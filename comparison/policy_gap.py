@@ -67,21 +67,7 @@ def one_step_by_phase(runs: list[Box2DRun]) -> dict[str, dict[str, float]]:
     errors = residual.errors(read_model_values(residual.model))[:, 0] * list(STATE_SCALES.values())
     residual.env.close()
     feet = np.concatenate([run.leg_contacts[: len(run.actions)].sum(axis=1) for run in runs])
-    # A landing: Box2D flags a lower leg that was off the ground at the step's start on it at
-    # its end; the error is that leg's knee speed.
-    names = list(STATE_SCALES)
-    knees = [names.index("knee_1_speed"), names.index("knee_2_speed")]
-    landing_errors, other_errors = [], []
-    start = 0
-    for run in runs:
-        n = len(run.actions)
-        legs = run.leg_contacts
-        for leg, column in enumerate(knees):
-            lands = (legs[:n, leg] == 0) & (legs[1 : n + 1, leg] == 1)
-            e = errors[start : start + n, column]
-            landing_errors.append(e[lands])
-            other_errors.append(e[~lands])
-        start += n
+    landing, other = knee_errors_at_landings(errors, runs)
     rms = lambda a: float(np.sqrt(np.mean(a**2))) if len(a) else float("nan")  # noqa: E731
     out = {}
     for k, phase in enumerate(PHASES):
@@ -90,13 +76,35 @@ def one_step_by_phase(runs: list[Box2DRun]) -> dict[str, dict[str, float]]:
         if len(rows):
             row |= {n: rms(rows[:, i]) for i, n in enumerate(STATE_SCALES)}
         out[phase] = row
-    landing, other = np.concatenate(landing_errors), np.concatenate(other_errors)
     out["landings"] = {
         "per_100_steps": float(100 * len(landing) / len(errors)),
         "knee_speed": rms(landing),
         "knee_speed_elsewhere": rms(other),
     }
     return out
+
+
+def landings(run: Box2DRun) -> np.ndarray:
+    """(steps, 2): whether Box2D flags each lower leg, off the ground as the step begins, on it
+    at its end."""
+    n, legs = len(run.actions), run.leg_contacts
+    return (legs[:n] == 0) & (legs[1 : n + 1] == 1)
+
+
+def knee_errors_at_landings(errors: np.ndarray, runs: list[Box2DRun]) -> tuple[np.ndarray, ...]:
+    """The knee-speed entries of one-step ``errors`` (the runs' steps one after another, 14
+    columns in ``STATE_SCALES`` order): each leg's at its landings, and at every other step."""
+    names = list(STATE_SCALES)
+    knees = [names.index("knee_1_speed"), names.index("knee_2_speed")]
+    at, elsewhere, start = [], [], 0
+    for run in runs:
+        lands = landings(run)
+        for leg, column in enumerate(knees):
+            e = errors[start : start + len(lands), column]
+            at.append(e[lands[:, leg]])
+            elsewhere.append(e[~lands[:, leg]])
+        start += len(lands)
+    return np.concatenate(at), np.concatenate(elsewhere)
 
 
 def replay_falls(
@@ -136,7 +144,8 @@ def replay_falls(
             last = end - lead - REPLAY_AFTER - (25 if run.fell else 0)
             if last > 50:
                 row["controls"] += 1
-                row["controls_fell"] += falls_from(run, int(rng.integers(50, last)), lead)
+                t0 = int(rng.integers(50, last))
+                row["controls_fell"] += falls_from(run, t0, lead + REPLAY_AFTER)
         out[str(lead)] = row
     env.close()
     return out
@@ -204,18 +213,29 @@ def markdown(results: list[dict]) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m comparison.policy_gap", description=__doc__)
+    from agents.config_flags import positive_int
+    from agents.errors import CheckpointError
+    from comparison.common import BOX2D_MISSING, box2d_available
+
+    parser = argparse.ArgumentParser(
+        prog="python -m comparison.policy_gap",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     parser.add_argument(
         "walkers", nargs="+", help="shipped names, run dirs, checkpoint files or 'heuristic'"
     )
-    parser.add_argument("--seeds", type=int, default=20, help="Box2D courses per walker (20)")
-    parser.add_argument("--steps", type=int, default=800, help="longest run, steps (800)")
+    parser.add_argument("--seeds", type=positive_int, default=20, help="courses per walker (20)")
+    parser.add_argument("--steps", type=positive_int, default=800, help="longest run (800)")
     parser.add_argument("--json", help="also write the results here")
     args = parser.parse_args(argv)
-    from comparison.common import BOX2D_MISSING, box2d_available
-
     if not box2d_available():
         parser.error(BOX2D_MISSING)
+    for walker in args.walkers:  # every name checked before the first study starts
+        try:
+            walker_policy(walker)
+        except CheckpointError as err:
+            parser.error(str(err))
     results = [study(w, range(args.seeds), args.steps) for w in args.walkers]
     print(markdown(results))
     if args.json:

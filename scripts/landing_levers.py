@@ -12,11 +12,12 @@ position correction closes it, which no MuJoCo hinge can do. The last rows try k
 open (two slide dofs under each knee hinge, held by a soft equality constraint), stepped from
 the same states on the tiles PlanarBiped-v0 placed, beside the rigid model stepped the same way.
 
-    python scripts/landing_levers.py
+    python scripts/landing_levers.py [--seeds 10] [--steps 600]
 """
 
 from __future__ import annotations
 
+import argparse
 import tempfile
 from pathlib import Path
 
@@ -36,10 +37,8 @@ from comparison.model_fit import (
     read_model_values,
     record_box2d_runs,
 )
-from comparison.policy_gap import walker_runs
+from comparison.policy_gap import knee_errors_at_landings, walker_runs
 from comparison.trajectories import MUJOCO_ID, mujoco_readings
-
-SOLIMP = (0.9, 0.95, 0.001)  # the walker geoms' contact solimp in planar_biped.xml
 
 
 def box2d_knee_gaps(seeds: range = range(10), steps: int = 600) -> tuple[np.ndarray, np.ndarray]:
@@ -69,17 +68,9 @@ def box2d_knee_gaps(seeds: range = range(10), steps: int = 600) -> tuple[np.ndar
 def summarize(errors: np.ndarray, runs: list) -> tuple[float, float, float]:
     """(knee-speed RMS error at landings, elsewhere, mean squared scaled error of all 14) from
     one-step ``errors`` (steps, 14) in physical units, the runs' steps one after another."""
-    names, scales = list(STATE_SCALES), np.array(list(STATE_SCALES.values()))
-    knees = [names.index("knee_1_speed"), names.index("knee_2_speed")]
-    landing, other, start = [], [], 0
-    for run in runs:
-        n, legs = len(run.actions), run.leg_contacts
-        for leg, column in enumerate(knees):
-            lands = (legs[:n, leg] == 0) & (legs[1 : n + 1, leg] == 1)
-            landing.append(errors[start : start + n, column][lands])
-            other.append(errors[start : start + n, column][~lands])
-        start += n
-    rms = lambda parts: float(np.sqrt(np.mean(np.concatenate(parts) ** 2)))  # noqa: E731
+    scales = np.array(list(STATE_SCALES.values()))
+    landing, other = knee_errors_at_landings(errors, runs)
+    rms = lambda a: float(np.sqrt(np.mean(a**2)))  # noqa: E731
     return rms(landing), rms(other), float(np.mean((errors / scales) ** 2))
 
 
@@ -150,42 +141,66 @@ def stepped_errors(runs: list, model: mujoco.MjModel) -> np.ndarray:
             physics.qpos[0], physics.qvel[0] = data.qpos[qadr], data.qvel[vadr]
             errors.append(mujoco_readings(physics) - run.readings[t + 1])
     env.close()
-    return np.array(errors)
+    # As TransitionResidual's: a blown-up prediction counts as a large error, not as NaN.
+    return np.nan_to_num(np.array(errors), nan=100.0, posinf=100.0, neginf=-100.0)
 
 
 def main() -> None:
-    landing, other = box2d_knee_gaps()
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    parser.add_argument("--seeds", type=int, default=10, help="heuristic walker's courses (10)")
+    parser.add_argument("--steps", type=int, default=600, help="longest Box2D run (600)")
+    args = parser.parse_args()
+    if args.seeds < 1 or args.steps < 1:
+        parser.error("--seeds and --steps must be >= 1")
+    landing, other = box2d_knee_gaps(range(args.seeds), args.steps)
     for label, gaps in (("at landings", landing), ("elsewhere", other)):
         print(
             f"Box2D knee anchors apart {label}: mean {gaps.mean():.4f}, "
             f"90th percentile {np.percentile(gaps, 90):.4f} ({len(gaps)} leg-steps)"
         )
     print()
-    runs = record_box2d_runs(("heuristic",), range(10), 600) + walker_runs("ppo-icm", range(6), 600)
+    runs = record_box2d_runs(("heuristic",), range(args.seeds), args.steps)
+    runs += walker_runs("ppo-icm", range(max(1, args.seeds * 3 // 5)), args.steps)
     residual = TransitionResidual(runs, horizon=1, stride=1)
     base = read_model_values(residual.model)
     scales = np.array(list(STATE_SCALES.values()))
-    geoms = [mujoco.mj_name2id(_names_model(), mujoco.mjtObj.mjOBJ_GEOM, n) for n in WALKER_GEOMS]
+    physics = residual.env.unwrapped.physics
+    walker = [mujoco.mj_name2id(_names_model(), mujoco.mjtObj.mjOBJ_GEOM, n) for n in WALKER_GEOMS]
+    tiles = list(range(physics.model.ngeom))[physics.index.ground_tiles.geoms]
+    solref, solimp = physics.model.geom_solref.copy(), physics.model.geom_solimp.copy()
 
-    def measure(values: dict[str, float], solimp=SOLIMP) -> tuple[float, float, float]:
-        physics = residual.env.unwrapped.physics
-        for g in geoms:
-            physics.model.geom_solimp[g, :3] = solimp
-            physics.batch.expand("geom_solimp")[0][g, :3] = solimp
-        physics.batch.set_const()
+    def set_contacts(geoms: list[int], field: str, value) -> None:
+        for model_field in (getattr(physics.model, field), physics.batch.expand(field)[0]):
+            model_field[geoms, : len(value)] = value
+
+    def measure(values: dict[str, float], contact_solimp=None) -> tuple[float, float, float]:
+        """The one-step table's cells with the knobs at ``values``; MuJoCo mixes a contact's
+        solref and solimp from its two geoms' (solmix 1 each: the mean), so a lever sets the
+        ground tiles' to the walker's value, making it the contacts' own."""
+        set_contacts(tiles, "geom_solref", solref[tiles[0]])
+        set_contacts(walker + tiles, "geom_solimp", solimp[walker[0]])
+        lever = (values["contact_timeconst"], values["contact_dampratio"])
+        if lever != (base["contact_timeconst"], base["contact_dampratio"]):
+            set_contacts(tiles, "geom_solref", lever)
+        if contact_solimp is not None:
+            set_contacts(walker + tiles, "geom_solimp", contact_solimp)
         return summarize(residual.errors(values)[:, 0] * scales, runs)
 
     def row(label: str, cells: tuple[float, float, float]) -> None:
         print(f"| {label} | " + " | ".join(f"{v:.3f}" for v in cells) + " |")
 
+    mixed = (solref[walker[0]] + solref[tiles[0]]) / 2
     print("| lever | knee-speed error at landings | elsewhere | mean squared scaled error |")
     print("|---|---|---|---|")
-    row("the model as it is", measure(base))
-    for timeconst, dampratio in [(0.008, 1.185), (0.008, 2.0), (0.0141, 2.5), (0.02, 1.185)]:
+    row(f"the model as it is (contacts' solref {mixed[0]:.5f} {mixed[1]:.4f})", measure(base))
+    for timeconst, dampratio in [(0.008, 1.0), (0.008, 2.0), (0.017, 2.5), (0.03, 1.0)]:
         values = {**base, "contact_timeconst": timeconst, "contact_dampratio": dampratio}
-        row(f"contact solref {timeconst} {dampratio}", measure(values))
-    for solimp in [(0.99, 0.999, 0.001), (0.8, 0.95, 0.001), (0.9, 0.95, 0.01)]:
-        row(f"contact solimp {' '.join(map(str, solimp))}", measure(base, solimp))
+        row(f"contacts' solref {timeconst} {dampratio}", measure(values))
+    for contact_solimp in [(0.99, 0.999, 0.001), (0.8, 0.95, 0.001), (0.9, 0.95, 0.01)]:
+        label = f"contacts' solimp {' '.join(map(str, contact_solimp))}"
+        row(label, measure(base, contact_solimp))
     for margin in (0.01, 0.025):
         row(f"margin {margin}", measure({**base, "margin": margin}))
     rigid, _ = build_model(N_GROUND_TILES, 0)
@@ -198,7 +213,7 @@ def main() -> None:
         residual.env.close()
         residual.env = gym.make(MUJOCO_ID, frame_skip=frame_skip)
         residual.model = residual.env.unwrapped.physics.model
-        row(f"{frame_skip} substeps a step", measure(base))
+        row(f"{frame_skip} substeps a step", summarize(residual.errors(base)[:, 0] * scales, runs))
 
 
 if __name__ == "__main__":

@@ -228,4 +228,5 @@ def test_policy_gap_on_a_shipped_walker_and_the_heuristic():
     fallen = [r for r in walker_runs("heuristic", range(3), 800) if r.fell]
     assert fallen, "no Box2D fall to replay"
     row = replay_falls("heuristic", fallen[:1], leads=(10,))["10"]
-    assert row["box2d_falls"] == 1 and row["replays_fell"] in (0, 1)
+    # Ten steps before its fall the walker is past saving on both engines (9 of 9 courses).
+    assert row == {"box2d_falls": 1, "replays_fell": 1, "controls": 1, "controls_fell": 0}

@@ -77,7 +77,7 @@ def test_step_outcomes_kernel_equals_box2ds_reward_and_episode_end():
     readings, lidar = np.empty((n, 14)), np.empty((n, 10))
     obs, terms, reward = np.empty((n, 24), np.float32), np.empty((n, 4)), np.empty(n)
     fallen, terminated = np.empty(n, bool), np.empty(n, bool)
-    flags = np.zeros((n, 2), bool)
+    flags = rng.random((n, 2)) < 0.5
     # Every walker on walker 0's course.
     ground_y, boxes, edges, n_boxes = physics.lidar_course
     course = (np.tile(ground_y[:1], (n, 1)), np.tile(boxes[:1], (n, 1, 1)),
@@ -99,3 +99,94 @@ def test_step_outcomes_kernel_equals_box2ds_reward_and_episode_end():
     np.testing.assert_array_equal(prev_x, x)  # the next step's shaping starts here
     np.testing.assert_array_equal(prev_angle, angle)
     np.testing.assert_array_equal(obs[:, 14:], lidar.astype(np.float32))
+    # The observation's first 14 values, bit for bit, as BipedalWalker-v3 scales them (the
+    # centre of mass's velocity from the origin's: v + omega x r).
+    from bipedal_mj.constants import FPS, VIEWPORT_H, VIEWPORT_W
+
+    omega, (cx, cz) = qvel[:, 2], physics.hull_com
+    rx, ry = np.cos(angle) * cx - np.sin(angle) * cz, np.sin(angle) * cx + np.cos(angle) * cz
+    vx, vy = qvel[:, 0] - omega * ry, qvel[:, 1] + omega * rx
+    speeds = qvel[:, 3:7] * [1 / 4, 1 / 6, 1 / 4, 1 / 6]
+    head = [angle, 2.0 / FPS * omega, 0.3 * (VIEWPORT_W / SCALE) / FPS * vx,
+            0.3 * (VIEWPORT_H / SCALE) / FPS * vy, qpos[:, 3], speeds[:, 0], qpos[:, 4] + 1.0,
+            speeds[:, 1], flags[:, 0], qpos[:, 5], speeds[:, 2], qpos[:, 6] + 1.0, speeds[:, 3],
+            flags[:, 1]]  # fmt: skip
+    np.testing.assert_array_equal(obs[:, :14], np.stack(head, axis=1).astype(np.float32))
+
+
+def test_motor_window_and_event_kernels_equal_the_numpy_statements():
+    from bipedal_mj.constants import MOTORS_TORQUE, TERRAIN_STEP
+    from bipedal_mj.physics import _WINDOW, MOTOR_SPEEDS, _drive, _events, _windows_that_moved
+
+    rng = np.random.default_rng(2)
+    actions = rng.uniform(-1.0, 1.0, (6, 4))
+    actions[0] = [0.0, -0.0, 1.0, -1.0]
+    speeds, torques = np.empty((6, 4)), np.empty((6, 4))
+    _drive(actions, speeds, torques)
+    np.testing.assert_array_equal(speeds, MOTOR_SPEEDS * np.sign(actions))
+    assert not np.signbit(speeds[0, :2]).any()  # a zero action spins nothing, of either sign
+    np.testing.assert_array_equal(torques, MOTORS_TORQUE * np.abs(actions))
+    # The tile window moves when either end crosses a terrain step, exactly at the boundaries.
+    n = 8
+    qpos = np.zeros((n, 7))
+    qpos[:, 0] = rng.uniform(0.0, 80.0, n)
+    qpos[1, 0] = 10 * TERRAIN_STEP - _WINDOW[1]  # the window's far end on a step boundary
+    qpos[2, 0] = np.nan  # a blown-up walker keeps its window
+    origin_x = 4.666667
+    cells = np.full((n, 2), -1, dtype=np.int64)
+    cells[3] = ((qpos[3, 0] + origin_x + _WINDOW) // TERRAIN_STEP).astype(np.int64)  # unmoved
+    before = cells.copy()
+    rows, moved = np.arange(n), np.empty(n, dtype=np.int64)
+    count = _windows_that_moved(qpos, rows, origin_x, cells, moved)
+    want = ((qpos[:, :1] + origin_x + _WINDOW) // TERRAIN_STEP)[[0, 1, 4, 5, 6, 7]]
+    assert moved[:count].tolist() == [0, 1, 4, 5, 6, 7]
+    np.testing.assert_array_equal(cells[[0, 1, 4, 5, 6, 7]], want.astype(np.int64))
+    np.testing.assert_array_equal(cells[[2, 3]], before[[2, 3]])
+    assert _windows_that_moved(qpos, rows, origin_x, cells, moved) == 0  # nothing moved since
+    # The hull's contact at any substep; a clock short of the step's end means it stopped.
+    sensors = np.zeros((3, 5, 4))
+    sensors[1, 3, 2] = 1.0  # walker 1's hull (sensor 2) touched at substep 3
+    sensors[2, 0, 1] = 1.0  # another sensor of walker 2
+    times = np.array([[[0.02]], [[0.02]], [[0.012]]]).repeat(5, axis=1)
+    hull, diverged = np.empty(3, bool), np.empty(3, bool)
+    _events(sensors, 2, times, np.full(3, 0.018), hull, diverged)
+    assert hull.tolist() == [False, True, False] and diverged.tolist() == [False, False, True]
+
+
+def test_an_edit_of_an_inlined_row_function_recompiles_the_cached_step(tmp_path):
+    """numba's disk cache checks only the cached function's own file; the fused step kernel
+    inlines functions from other modules, so their sources are in its cache key."""
+    import os
+    import shutil
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    shutil.copytree(root / "bipedal_mj", tmp_path / "bipedal_mj",
+                    ignore=shutil.ignore_patterns("__pycache__"))  # fmt: skip
+    shutil.copytree(root / "envs", tmp_path / "envs")
+    fall_reward = """
+import numpy as np
+from bipedal_mj.task import _outcomes
+f = np.zeros
+out = [f((1, 14)), f((1, 10)), f((1, 24), np.float32), f((1, 4)), f(1), f(1, bool), f(1, bool)]
+_outcomes(f((1, 7)), f((1, 7)), f(2), f(2), f((1, 2), bool), f((1, 3)), f((1, 0, 4)),
+          f((1, 0, 4, 4)), np.zeros(1, np.int64), np.array([1.0, 1.0, 1.0, -100.0]),
+          f((1, 4)), np.ones(1, bool), f(1), f(1), *out)
+print(out[4][0])
+"""
+
+    env = {**os.environ, "PYTHONPATH": str(tmp_path)}
+
+    def run() -> float:
+        command = [sys.executable, "-c", fall_reward]
+        done = subprocess.run(command, cwd=tmp_path, env=env, check=True, capture_output=True)
+        return float(done.stdout)
+
+    assert run() == -100.0  # compiled and cached
+    reward = tmp_path / "bipedal_mj" / "reward.py"
+    text = reward.read_text()
+    assert "weights[3]\n" in text
+    reward.write_text(text.replace("weights[3]\n", "2 * weights[3]\n", 1))
+    assert run() == -200.0  # not the cached -100
