@@ -104,10 +104,13 @@ def compliant_knee_model(solref: tuple[float, float]) -> mujoco.MjModel:
 _WALKER_JOINTS = ("root_x", "root_z", "root_pitch", "hip_1", "knee_1", "hip_2", "knee_2")
 
 
-def stepped_errors(runs: list, model: mujoco.MjModel) -> np.ndarray:
+def stepped_errors(runs: list, model: mujoco.MjModel, stop_at_impact: bool = False) -> np.ndarray:
     """One-step errors (steps, 14) of ``model`` from Box2D's states: the walker's joints set by
     name (any other dof at rest), the motors driven as PlanarBiped-v0's, on the tiles that
-    PlanarBiped-v0 placed for the same step."""
+    PlanarBiped-v0 placed for the same step. ``stop_at_impact`` (knees that open only) copies
+    Box2D's time-of-impact sub-step: at the substep where a lower leg that began the step off
+    the ground first touches it, that leg alone is stopped (its knee's slides and hinge take
+    the velocities that zero its own), and the joint's equality then pulls it back."""
     env = gym.make(MUJOCO_ID).unwrapped
     physics, data = env.physics, mujoco.MjData(model)
 
@@ -136,13 +139,46 @@ def stepped_errors(runs: list, model: mujoco.MjModel) -> np.ndarray:
             a = np.clip(action, -1.0, 1.0)
             data.qvel[rotors] = MOTOR_SPEEDS * np.sign(a)
             model.tendon_frictionloss[motors] = MOTORS_TORQUE * np.abs(a)
-            mujoco.mj_step(model, data, 5)
+            if stop_at_impact:
+                _step_stopping_landing_legs(model, data)
+            else:
+                mujoco.mj_step(model, data, 5)
             # The readings of the stepped state, as BipedPhysics.readings computes them.
             physics.qpos[0], physics.qvel[0] = data.qpos[qadr], data.qvel[vadr]
             errors.append(mujoco_readings(physics) - run.readings[t + 1])
     env.close()
     # As TransitionResidual's: a blown-up prediction counts as a large error, not as NaN.
     return np.nan_to_num(np.array(errors), nan=100.0, posinf=100.0, neginf=-100.0)
+
+
+def _step_stopping_landing_legs(model: mujoco.MjModel, data: mujoco.MjData) -> None:
+    """Five substeps; before each, a lower leg that touches the ground for the first time in
+    this control step is brought to rest through its own knee dofs (slides x, z and hinge)."""
+    obj = mujoco.mjtObj
+    legs = [mujoco.mj_name2id(model, obj.mjOBJ_GEOM, f"lower_leg_{k}") for k in (1, 2)]
+    dofs = [
+        [model.jnt_dofadr[mujoco.mj_name2id(model, obj.mjOBJ_JOINT, f"knee_{k}{s}")]
+         for s in ("_x", "_z", "")]
+        for k in (1, 2)
+    ]  # fmt: skip
+    jacp, jacr = np.zeros((3, model.nv)), np.zeros((3, model.nv))
+
+    def touching() -> list[bool]:
+        mujoco.mj_forward(model, data)
+        geoms = {int(g) for c in data.contact[: data.ncon] for g in (c.geom1, c.geom2)}
+        return [leg in geoms for leg in legs]
+
+    stopped = touching()  # a leg already down does not land in this step
+    for _ in range(5):
+        for k, now in enumerate(touching()):
+            if now and not stopped[k]:
+                stopped[k] = True
+                body = model.geom_bodyid[legs[k]]
+                mujoco.mj_jacBody(model, data, jacp, jacr, body)
+                rows = np.stack([jacp[0], jacp[2], jacr[1]])  # planar: x, z and pitch
+                dq = np.linalg.solve(rows[:, dofs[k]], -rows @ data.qvel)
+                data.qvel[dofs[k]] += dq
+        mujoco.mj_step(model, data)
 
 
 def main() -> None:
@@ -209,6 +245,10 @@ def main() -> None:
     for solref in [(0.005, 1.0), (0.02, 1.0), (0.04, 1.0)]:
         errors = stepped_errors(runs, compliant_knee_model(solref))
         row(f"knees that open, equality solref {solref[0]} {solref[1]}", summarize(errors, runs))
+    for solref in [(0.02, 1.0), (0.04, 1.0)]:
+        errors = stepped_errors(runs, compliant_knee_model(solref), stop_at_impact=True)
+        label = f"knees that open, a landing leg stopped at impact, solref {solref[0]} {solref[1]}"
+        row(label, summarize(errors, runs))
     for frame_skip in (10, 20):
         residual.env.close()
         residual.env = gym.make(MUJOCO_ID, frame_skip=frame_skip)
