@@ -1,0 +1,66 @@
+"""Can a table give Box2D's first step? How the state after it depends on the push and the action.
+
+Box2D's BipedalWalker-v3 spawns its legs with their hip joints' anchors 0.53 apart, and its position
+solver snaps them together during the step inside ``reset()`` and the first ``step(a)``, with
+the motors already driving. A table of that first step would need to cover both the push and
+the action. This script tries the simplest separable table: Box2D's state after the first step
+at zero action for the episode's own push, plus the action's effect measured at a reference
+seed (seed 0). It compares that with Box2D's true state after the first step, on held-out seeds
+with uniform random first actions. Box2D runs in a fresh env per sample (its outcome depends on
+what its world simulated before).
+
+    python scripts/start_dependence.py [--seeds 400 420]
+"""
+
+from __future__ import annotations
+
+import argparse
+
+import gymnasium as gym
+import numpy as np
+
+from comparison.trajectories import box2d_state
+
+QUANTITIES = ("x", "z", "pitch", "hip 1", "knee 1", "hip 2", "knee 2")
+
+
+def first_step(seed: int, action: np.ndarray) -> np.ndarray:
+    """Box2D's (qpos, qvel) after ``reset(seed)`` and one ``step(action)``, in a fresh env."""
+    env = gym.make("BipedalWalker-v3").unwrapped
+    env.reset(seed=seed)
+    env.step(action.astype(np.float32))
+    qpos, qvel = box2d_state(env)
+    env.close()
+    return np.concatenate([qpos, qvel])
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    parser.add_argument("--seeds", type=int, nargs=2, default=(400, 420), help="[first, last)")
+    args = parser.parse_args()
+    rng = np.random.default_rng(1)
+    zero = np.zeros(4)
+    reference = first_step(0, zero)
+    errors, spreads = [], []
+    for seed in range(*args.seeds):
+        action = rng.uniform(-1.0, 1.0, 4)
+        true = first_step(seed, action)
+        table = first_step(seed, zero) + first_step(0, action) - reference
+        errors.append(np.abs(true - table))
+        spreads.append(np.abs(true - first_step(seed, zero)))
+    errors, spreads = np.array(errors), np.array(spreads)
+    print("| quantity | position: worst table error | speed: worst table error | "
+          "speed: action's effect (mean) |")  # fmt: skip
+    print("|---|---|---|---|")
+    n = len(QUANTITIES)
+    for i, name in enumerate(QUANTITIES):
+        print(
+            f"| {name} | {errors[:, i].max():.4f} | {errors[:, n + i].max():.3f} | "
+            f"{spreads[:, n + i].mean():.3f} |"
+        )
+
+
+if __name__ == "__main__":
+    main()
