@@ -236,13 +236,15 @@ PRESETS: dict[str, Config] = {
         total_steps=4_000_000,
     ),
 }
-# The shipped ``ppo-icm`` walker's settings: the solve preset with the study's forward-model
-# curiosity at eta 0.001 (sweeps/icm_eta.yaml: at the study's eta 0.1 the bonus on
-# standardized observations is 30-60 % of the env reward per step, and the walker scores 273
-# against 294 at 0.001). The shipped walker trained with ``--steps 3000000`` and was then
-# resumed to 4M (``--resume RUN --steps 4000000``); the preset alone is one 4M decay, as the
-# seeds sweep ran it (sweeps/solve_seeds.yaml: 285.6, 186.2, 302.0).
-PRESETS["solve-icm"] = dataclasses.replace(PRESETS["solve"], algo="ppo-icm", icm_eta=0.001)
+# The shipped ``ppo-icm`` walker's settings: the solve preset with Pathak et al.'s curiosity
+# module (encoder, inverse and forward model) at eta 0.001 (sweeps/icm_eta.yaml: at the study's
+# eta 0.1 the bonus on standardized observations is 30-60 % of the env reward per step). Chosen
+# over the study's forward model on validation episodes (seed 2000), seeds 10 and 11 of each:
+# 309.6 against 298.9 on average (PPO's solve preset: 310.7); the shipped walker is seed 10
+# (README, docs/runs.md). Until 2026-12-15 this preset had the forward model.
+PRESETS["solve-icm"] = dataclasses.replace(
+    PRESETS["solve"], algo="ppo-icm", icm_variant="pathak", icm_eta=0.001
+)
 
 
 def _check_float(
