@@ -169,13 +169,11 @@ class BipedPhysics:
     def _place_tiles(self, ids: np.ndarray | None = None) -> None:
         """Slide the windows of walkers ``ids`` (all when None) to where their hulls are."""
         rows = np.arange(self.n) if ids is None else ids
-        moved = np.empty(len(rows), dtype=np.int64)
+        moved, ends = np.empty(len(rows), dtype=np.int64), np.empty((len(rows), 2))
         # Every piece starts and ends on a multiple of TERRAIN_STEP, so the window's pieces
         # change only when one of its ends crosses into another step.
-        count = _windows_that_moved(self.qpos, rows, self.hull_origin[0], self._cells, moved)
-        for i in moved[:count]:
-            x = self.qpos[i, 0] + self.hull_origin[0]
-            lo, hi = x + _WINDOW[0], x + _WINDOW[1]
+        count = _windows_that_moved(self.qpos, rows, self.hull_origin[0], self._cells, moved, ends)
+        for i, (lo, hi) in zip(moved[:count], ends[:count], strict=True):
             self._ground[i].update(lo, hi)
             self._obstacles[i].update(lo, hi)
             self._tile_pieces[i] = np.concatenate(
@@ -296,19 +294,21 @@ def _drive(actions, rotor_speeds, torque_limits):  # pragma: no cover (compiled)
 
 
 @numba.njit(cache=True)
-def _windows_that_moved(qpos, rows, origin_x, cells, moved):  # pragma: no cover (compiled)
+def _windows_that_moved(qpos, rows, origin_x, cells, moved, ends):  # pragma: no cover
     """Store the terrain steps that walkers ``rows``' windows now end in; put the walkers whose
-    window ends moved into ``moved`` and return how many there are. A walker whose state blew
-    up (x not finite) keeps its window."""
+    window ends moved into ``moved``, their windows' [lo, hi] into ``ends``, and return how
+    many there are. A walker whose state blew up (x not finite) keeps its window."""
     count = 0
     for i in rows:
         x = qpos[i, 0] + origin_x
         if not np.isfinite(x):
             continue
-        lo, hi = (x + _WINDOW[0]) // TERRAIN_STEP, (x + _WINDOW[1]) // TERRAIN_STEP
-        if lo != cells[i, 0] or hi != cells[i, 1]:
-            cells[i, 0], cells[i, 1] = lo, hi
+        lo, hi = x + _WINDOW[0], x + _WINDOW[1]
+        lo_cell, hi_cell = lo // TERRAIN_STEP, hi // TERRAIN_STEP
+        if lo_cell != cells[i, 0] or hi_cell != cells[i, 1]:
+            cells[i, 0], cells[i, 1] = lo_cell, hi_cell
             moved[count] = i
+            ends[count, 0], ends[count, 1] = lo, hi
             count += 1
     return count
 

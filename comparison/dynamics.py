@@ -136,13 +136,12 @@ def one_step_errors(seeds: list[int], steps: int = 400) -> dict[str, tuple[float
     from comparison.model_fit import (
         STATE_SCALES,
         TransitionResidual,
-        read_model_values,
         record_box2d_runs,
     )
 
     runs = record_box2d_runs(("heuristic",), seeds, steps)
     residual = TransitionResidual(runs, horizon=1, stride=1)
-    errors = residual.errors(read_model_values(residual.model))[:, 0] * list(STATE_SCALES.values())
+    errors = residual.errors_in_units()[:, 0]
     changes = np.concatenate([np.diff(run.readings, axis=0) for run in runs])
     rms = lambda a: np.sqrt(np.mean(a**2, axis=0))  # noqa: E731
     return {

@@ -103,13 +103,12 @@ def obstacle_one_step_errors(seeds: list[int], steps: int = 600) -> dict[str, di
         OBSTACLE_CONTACT,
         STATE_SCALES,
         TransitionResidual,
-        read_model_values,
         record_box2d_runs,
     )
 
     runs = record_box2d_runs(("heuristic",), seeds, steps, hardcore=True)
     residual = TransitionResidual(runs, horizon=1, stride=1)
-    errors = residual.errors(read_model_values(residual.model))[:, 0] * list(STATE_SCALES.values())
+    errors = residual.errors_in_units()[:, 0]
     # Each window is one step, from state t to t + 1; its contacts are those at either end.
     touching = np.concatenate([r.obstacle_contacts[:-1] | r.obstacle_contacts[1:] for r in runs])
     changes = np.concatenate([np.diff(r.readings, axis=0) for r in runs])

@@ -309,6 +309,13 @@ class TransitionResidual:
         err = np.array(out) / _SCALES
         return np.nan_to_num(err, nan=100.0, posinf=100.0, neginf=-100.0)
 
+    def errors_in_units(self, values: dict[str, float] | None = None) -> np.ndarray:
+        """``errors`` in the quantities' own units (m, rad, m/s, rad/s), with the knobs at
+        ``values`` or, when None, as the model has them."""
+        if values is None:
+            values = read_model_values(self.model)
+        return self.errors(values) * _SCALES
+
     def of_values(self, values: dict[str, float]) -> np.ndarray:
         """Normalized residual vector with the knobs at ``values``."""
         r = self.errors(values).ravel()

@@ -33,7 +33,6 @@ from comparison.model_fit import (
     STATE_SCALES,
     Box2DRun,
     TransitionResidual,
-    read_model_values,
     record_box2d_runs,
 )
 from comparison.trajectories import MUJOCO_ID
@@ -64,7 +63,7 @@ def walker_runs(walker: str, seeds: range, steps: int) -> list[Box2DRun]:
 def one_step_by_phase(runs: list[Box2DRun]) -> dict[str, dict[str, float]]:
     """Per contact phase: its share of the steps, and each quantity's one-step RMS error."""
     residual = TransitionResidual(runs, horizon=1, stride=1)
-    errors = residual.errors(read_model_values(residual.model))[:, 0] * list(STATE_SCALES.values())
+    errors = residual.errors_in_units()[:, 0]
     residual.env.close()
     feet = np.concatenate([run.leg_contacts[: len(run.actions)].sum(axis=1) for run in runs])
     landing, other = knee_errors_at_landings(errors, runs)

@@ -201,7 +201,6 @@ def main() -> None:
     runs += walker_runs("ppo-icm", range(max(1, args.seeds * 3 // 5)), args.steps)
     residual = TransitionResidual(runs, horizon=1, stride=1)
     base = read_model_values(residual.model)
-    scales = np.array(list(STATE_SCALES.values()))
     physics = residual.env.unwrapped.physics
     walker = [mujoco.mj_name2id(_names_model(), mujoco.mjtObj.mjOBJ_GEOM, n) for n in WALKER_GEOMS]
     tiles = list(range(physics.model.ngeom))[physics.index.ground_tiles.geoms]
@@ -222,7 +221,7 @@ def main() -> None:
             set_contacts(tiles, "geom_solref", lever)
         if contact_solimp is not None:
             set_contacts(walker + tiles, "geom_solimp", contact_solimp)
-        return summarize(residual.errors(values)[:, 0] * scales, runs)
+        return summarize(residual.errors_in_units(values)[:, 0], runs)
 
     def row(label: str, cells: tuple[float, float, float]) -> None:
         print(f"| {label} | " + " | ".join(f"{v:.3f}" for v in cells) + " |")
@@ -253,7 +252,7 @@ def main() -> None:
         residual.env.close()
         residual.env = gym.make(MUJOCO_ID, frame_skip=frame_skip)
         residual.model = residual.env.unwrapped.physics.model
-        row(f"{frame_skip} substeps a step", summarize(residual.errors(base)[:, 0] * scales, runs))
+        row(f"{frame_skip} substeps a step", summarize(residual.errors_in_units()[:, 0], runs))
 
 
 if __name__ == "__main__":

@@ -136,13 +136,14 @@ def test_motor_window_and_event_kernels_equal_the_numpy_statements():
     cells = np.full((n, 2), -1, dtype=np.int64)
     cells[3] = ((qpos[3, 0] + origin_x + _WINDOW) // TERRAIN_STEP).astype(np.int64)  # unmoved
     before = cells.copy()
-    rows, moved = np.arange(n), np.empty(n, dtype=np.int64)
-    count = _windows_that_moved(qpos, rows, origin_x, cells, moved)
+    rows, moved, ends = np.arange(n), np.empty(n, dtype=np.int64), np.empty((n, 2))
+    count = _windows_that_moved(qpos, rows, origin_x, cells, moved, ends)
     want = ((qpos[:, :1] + origin_x + _WINDOW) // TERRAIN_STEP)[[0, 1, 4, 5, 6, 7]]
     assert moved[:count].tolist() == [0, 1, 4, 5, 6, 7]
     np.testing.assert_array_equal(cells[[0, 1, 4, 5, 6, 7]], want.astype(np.int64))
+    np.testing.assert_array_equal(ends[:count], (qpos[:, :1] + origin_x + _WINDOW)[moved[:count]])
     np.testing.assert_array_equal(cells[[2, 3]], before[[2, 3]])
-    assert _windows_that_moved(qpos, rows, origin_x, cells, moved) == 0  # nothing moved since
+    assert _windows_that_moved(qpos, rows, origin_x, cells, moved, ends) == 0  # none moved since
     # The hull's contact at any substep; a clock short of the step's end means it stopped.
     sensors = np.zeros((3, 5, 4))
     sensors[1, 3, 2] = 1.0  # walker 1's hull (sensor 2) touched at substep 3
