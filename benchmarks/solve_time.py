@@ -1,15 +1,24 @@
 """Wall-clock time to solve: our PPO on PlanarBiped-v0 against RL Zoo's PPO, one after the other.
 
-Ours trains with ``--preset`` (default ``solve``) on ``--env`` (default PlanarBiped-v0);
-Stable-Baselines3 trains with RL Zoo's BipedalWalker-v3 hyperparameters (as RL Zoo runs them,
-on SB3's DummyVecEnv) on each of ``--sb3-envs``: by default the same env, PlanarBiped-v0;
-add BipedalWalker-v3 for what a Box2D user runs today. Each stops when the mean return of its
-last 100 training episodes first reaches 300, or at ``--max-minutes``; ours also stops at its
-preset's ``total_steps`` (its learning rates may anneal over them). Every run is repeated for
-each of ``--seeds``, and the medians are compared.
+"Solved" is what the README means by it: the deterministic walker averages 300. Both trainers
+are judged by one harness: every ``--eval-every`` env steps the current policy (its mean
+action, on its own observation statistics) plays ``--eval-episodes`` validation episodes
+(seed 2000, apart from the test seeds) of the env it trains on; a run stops the first
+time their average reaches 300, or at its cap. The clock is training time: it stops while the
+harness evaluates, on both sides alike. The walker a run stopped with then plays
+``--test-episodes`` test episodes (seed 1000), so the time is that of a walker that solves on
+episodes nothing was chosen on, or not. The 100 validation episodes are Gym's solved window;
+fewer stop too early (20 stopped a walker at 300.8 that averaged 291.0 on the test episodes).
 
-    python benchmarks/solve_time.py [--max-minutes 40] [--seeds 0 1 2]
-        [--sb3-envs PlanarBiped-v0 BipedalWalker-v3]
+Ours trains with ``--preset`` (default ``solve``; it also stops at the preset's
+``total_steps``, over which its learning rates anneal) with ``--env-threads`` threads
+stepping its vector env. Stable-Baselines3 trains with RL Zoo's BipedalWalker-v3
+hyperparameters, as RL Zoo runs them (SB3's DummyVecEnv, VecNormalize), on each of
+``--sb3-envs``: by default the same env, PlanarBiped-v0; add BipedalWalker-v3 for what a Box2D
+user runs today. Each side runs once per seed, and the medians are compared.
+
+    python benchmarks/solve_time.py [--seeds 0 1 2] [--sb3-seeds 0] [--max-minutes 30]
+        [--sb3-max-minutes 30] [--sb3-envs PlanarBiped-v0 BipedalWalker-v3]
 
 The last lines are the ratios of the median times to 300 (SB3 / ours), per SB3 env.
 """
@@ -17,111 +26,176 @@ The last lines are the ratios of the median times to 300 (SB3 / ours), per SB3 e
 from __future__ import annotations
 
 import argparse
-import contextlib
+import copy
 import math
 import statistics
 import sys
 import tempfile
 import time
-from collections import deque
+from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
+
+import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from agents.config import get_preset  # noqa: E402
+from agents.config import SPLIT_SEEDS, get_preset  # noqa: E402
+from agents.evaluate import Policy, run_episodes  # noqa: E402
 from benchmarks.sb3_zoo import zoo_ppo  # noqa: E402
 
-TARGET, WINDOW = 300.0, 100
+TARGET = 300.0
 
 
-class _Solved(Exception):
-    """Raised from the training hook to stop at the target."""
+@dataclass
+class Outcome:
+    """One training run's time to TARGET (inf if it was not reached) and its walker's test."""
+
+    minutes: float
+    steps: int
+    validation: float  # the average that stopped it (or the last one)
+    test: float = math.nan
+    test_passing: float = math.nan
+
+    def line(self) -> str:
+        reached = f"{self.minutes:.1f} min" if math.isfinite(self.minutes) else "not reached"
+        test = f"test average {self.test:.1f}, passing {self.test_passing:.2f}"
+        return f"{reached}, {self.steps} steps, validation {self.validation:.1f}, {test}"
 
 
-def ours(env_id: str, preset: str, max_minutes: float, seed: int) -> tuple[float, int]:
-    """(seconds, env steps) until the last 100 episodes average TARGET; inf if not reached."""
-    from agents.train import train
+class _Harness:
+    """The shared judge: a training clock that stops while it plays validation episodes."""
 
-    # The preset's own length (its learning rates may anneal over it); stop early at 300.
-    cfg = get_preset(preset).replace(env_id=env_id, seed=seed)
-    start, reached = time.perf_counter(), {}
+    def __init__(self, env_id: str, args: argparse.Namespace, max_minutes: float) -> None:
+        self.env_id, self.args, self.cap_s = env_id, args, 60 * max_minutes
+        self.start, self.evaluating_s = time.perf_counter(), 0.0
+        self.next_eval, self.last = args.eval_every, -math.inf
+        self.solved_at: tuple[float, int] | None = None
 
-    def on_update(row: dict) -> None:
-        if row["recent_mean_return"] >= TARGET:
-            reached.update(seconds=time.perf_counter() - start, steps=int(row["global_step"]))
-            raise _Solved
-        if time.perf_counter() - start > 60 * max_minutes:
-            raise _Solved
+    @property
+    def training_s(self) -> float:
+        return time.perf_counter() - self.start - self.evaluating_s
 
-    with tempfile.TemporaryDirectory() as tmp, contextlib.suppress(_Solved):
-        train(cfg, Path(tmp) / "run", progress=False, log=lambda _: None, on_update=on_update)
-    return reached.get("seconds", math.inf), reached.get("steps", 0)
+    def done(self, steps: int, policy: Callable[[], Policy]) -> bool:
+        """Whether to stop at ``steps`` (evaluating ``policy()`` when an evaluation is due)."""
+        if steps >= self.next_eval:
+            self.next_eval += self.args.eval_every
+            clock, t0 = self.training_s, time.perf_counter()
+            self.last = run_episodes(
+                policy(), self.env_id, self.args.eval_episodes, SPLIT_SEEDS["validation"],
+                num_envs=self.args.eval_episodes,
+            ).summary()["average"]  # fmt: skip
+            self.evaluating_s += time.perf_counter() - t0
+            if self.last >= TARGET:
+                self.solved_at = (clock, steps)
+                return True
+        return self.training_s > self.cap_s
+
+    def outcome(self, policy: Policy, steps: int) -> Outcome:
+        seconds, steps = self.solved_at or (math.inf, steps)
+        out = Outcome(seconds / 60, steps, self.last)
+        if self.args.test_episodes > 0:
+            s = run_episodes(policy, self.env_id, self.args.test_episodes).summary()
+            out.test, out.test_passing = s["average"], s["passing_rate"]
+        return out
 
 
-def sb3(env_id: str, max_minutes: float, seed: int) -> tuple[float, int]:
+def ours(env_id: str, args: argparse.Namespace, seed: int) -> Outcome:
+    from agents.train import Run
+
+    cfg = get_preset(args.preset).replace(env_id=env_id, seed=seed, env_threads=args.env_threads)
+    judge = _Harness(env_id, args, args.max_minutes)
+
+    def policy() -> Policy:  # copies: evaluating freezes the statistics it is given
+        return Policy(copy.deepcopy(run.agent.actor), copy.deepcopy(run.agent.normalizer))
+
+    with tempfile.TemporaryDirectory() as tmp, Run.start(cfg, Path(tmp), log=lambda _: None) as run:
+        while not run.done:
+            run.step()
+            if judge.done(run.global_step, policy):
+                break
+        return judge.outcome(policy(), run.global_step)
+
+
+class _SB3Policy:
+    """An SB3 model on its VecNormalize statistics, as ``run_episodes`` plays a policy (the
+    statistics stand still while it plays: training is paused)."""
+
+    deterministic = True
+
+    def __init__(self, model, venv) -> None:
+        self.model, self.venv = model, venv
+
+    def __call__(self, obs: np.ndarray) -> np.ndarray:
+        return self.model.predict(self.venv.normalize_obs(obs), deterministic=True)[0]
+
+
+def sb3(env_id: str, args: argparse.Namespace, seed: int) -> Outcome:
     from stable_baselines3.common.callbacks import BaseCallback
 
     model, venv = zoo_ppo(env_id, seed)
-    returns: deque[float] = deque(maxlen=WINDOW)
-    start, reached = time.perf_counter(), {}
+    judge = _Harness(env_id, args, args.sb3_max_minutes)
 
     class StopAtTarget(BaseCallback):
         def _on_step(self) -> bool:
-            for info in self.locals["infos"]:
-                if "episode" in info:  # SB3's Monitor: the raw, unnormalized return
-                    returns.append(info["episode"]["r"])
-            if len(returns) == WINDOW and sum(returns) / WINDOW >= TARGET:
-                reached.update(seconds=time.perf_counter() - start, steps=self.num_timesteps)
-                return False
-            return time.perf_counter() - start < 60 * max_minutes
+            return not judge.done(self.num_timesteps, lambda: _SB3Policy(model, venv))
 
     model.learn(total_timesteps=10**9, callback=StopAtTarget())
     venv.close()
-    return reached.get("seconds", math.inf), reached.get("steps", 0)
+    return judge.outcome(_SB3Policy(model, venv), model.num_timesteps)
 
 
-def _median(times: list[float], cap_s: float) -> float:
+def _median(minutes: list[float], cap: float) -> float:
     """The median, with runs that did not reach 300 counted at the cap; inf if the median
     itself is one of those (then the cap is only a lower bound)."""
-    median = statistics.median([min(t, cap_s) for t in times])
-    return math.inf if median >= cap_s else median
+    median = statistics.median([min(m, cap) for m in minutes])
+    return math.inf if median >= cap else median
 
 
-def _ratio(theirs: float, ours_s: float, cap_s: float) -> str:
-    if math.isinf(theirs) and math.isfinite(ours_s):
-        return f"> {cap_s / ours_s:.2f}x (SB3's median did not reach it within the cap)"
-    if math.isinf(ours_s):
+def _ratio(theirs: float, ours_min: float, cap: float) -> str:
+    if math.isinf(ours_min):
         return "undefined (our median did not reach it within the cap)"
-    return f"{theirs / ours_s:.2f}x"
+    if math.isinf(theirs):
+        return f"> {cap / ours_min:.2f}x (SB3's median did not reach it within its cap)"
+    return f"{theirs / ours_min:.2f}x"
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--env", default="PlanarBiped-v0")
     parser.add_argument("--preset", default="solve")
+    parser.add_argument("--env-threads", type=int, default=2, help="ours; 2 on an idle 2-core box")
     parser.add_argument("--sb3-envs", nargs="+", default=["PlanarBiped-v0"])
-    parser.add_argument("--max-minutes", type=float, default=40.0, help="cap for each run")
-    parser.add_argument("--seeds", type=int, nargs="+", default=[0])
+    parser.add_argument("--seeds", type=int, nargs="+", default=[0], help="ours")
+    parser.add_argument("--sb3-seeds", type=int, nargs="+", help="default: --seeds")
+    parser.add_argument("--max-minutes", type=float, default=30.0, help="cap for each of ours")
+    parser.add_argument("--sb3-max-minutes", type=float, help="default: --max-minutes")
+    parser.add_argument("--eval-every", type=int, default=250_000, help="env steps")
+    parser.add_argument("--eval-episodes", type=int, default=100)
+    parser.add_argument("--test-episodes", type=int, default=100, help="0 skips the test")
     args = parser.parse_args()
-    ours_times = []
+    args.sb3_seeds = args.sb3_seeds or args.seeds
+    args.sb3_max_minutes = args.sb3_max_minutes or args.max_minutes
+    print(f"solved = {args.eval_episodes} validation episodes average {TARGET:.0f}, checked every "
+          f"{args.eval_every} steps; clocks stop while evaluating", flush=True)  # fmt: skip
+    ours_min = []
     for seed in args.seeds:
-        seconds, steps = ours(args.env, args.preset, args.max_minutes, seed)
-        ours_times.append(seconds)
-        print(f"ours ({args.preset} preset) on {args.env}, seed {seed}: {seconds / 60:.1f} min, "
-              f"{steps} steps", flush=True)  # fmt: skip
+        out = ours(args.env, args, seed)
+        ours_min.append(out.minutes)
+        print(f"ours ({args.preset}, {args.env_threads} env threads) on {args.env}, seed {seed}: "
+              f"{out.line()}", flush=True)  # fmt: skip
+    median_ours = _median(ours_min, args.max_minutes)
+    print(f"ours: median {median_ours:.1f} min over {len(ours_min)} seeds", flush=True)
     theirs = {}
     for env_id in args.sb3_envs:
-        times = []
-        for seed in args.seeds:
-            seconds, steps = sb3(env_id, args.max_minutes, seed)
-            times.append(seconds)
-            print(f"SB3 PPO (RL Zoo) on {env_id}, seed {seed}: {seconds / 60:.1f} min, "
-                  f"{steps} steps", flush=True)  # fmt: skip
-        theirs[env_id] = _median(times, 60 * args.max_minutes)
-    ours_median = _median(ours_times, 60 * args.max_minutes)
-    print(f"median time to a 100-episode average of {TARGET:.0f}: ours {ours_median / 60:.1f} min")
+        minutes = []
+        for seed in args.sb3_seeds:
+            out = sb3(env_id, args, seed)
+            minutes.append(out.minutes)
+            print(f"SB3 PPO (RL Zoo) on {env_id}, seed {seed}: {out.line()}", flush=True)
+        theirs[env_id] = _median(minutes, args.sb3_max_minutes)
     for env_id, median in theirs.items():
-        ratio = _ratio(median, ours_median, 60 * args.max_minutes)
+        ratio = _ratio(median, median_ours, args.sb3_max_minutes)
         print(f"SB3 / ours, SB3 on {env_id}: {ratio}")
 
 

@@ -1,0 +1,62 @@
+"""benchmarks/solve_time.py's judge: when it evaluates, when it stops, and what its clock counts."""
+
+import math
+import sys
+from argparse import Namespace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("stable_baselines3", reason='needs Stable-Baselines3 (pip install -e ".[sb3]")')
+pytest.importorskip("yaml", reason="needs PyYAML (RL Zoo's hyperparameters file)")
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from benchmarks import solve_time  # noqa: E402
+
+
+class StandStill:
+    """A policy that holds every motor at zero: it stands, and its episodes run to the limit."""
+
+    deterministic = True
+
+    def __init__(self) -> None:
+        self.calls = 0
+
+    def __call__(self, obs: np.ndarray) -> np.ndarray:
+        self.calls += 1
+        return np.zeros((len(obs), 4))
+
+
+def judge(max_minutes: float = 10.0) -> solve_time._Harness:
+    args = Namespace(eval_every=100, eval_episodes=2, test_episodes=2)
+    return solve_time._Harness("PlanarBiped-v0", args, max_minutes)
+
+
+def test_it_evaluates_only_when_due_and_stops_at_the_target(monkeypatch):
+    monkeypatch.setattr(solve_time, "TARGET", -math.inf)  # any average reaches it
+    j, policy = judge(), StandStill()
+    assert not j.done(99, lambda: policy) and policy.calls == 0
+    assert j.done(100, lambda: policy) and policy.calls > 0
+    seconds, steps = j.solved_at
+    # The clock it reports left the evaluation out: it is the time before the episodes played.
+    assert steps == 100 and seconds < j.evaluating_s
+    out = j.outcome(policy, 100)
+    assert out.steps == 100 and math.isfinite(out.minutes) and math.isfinite(out.test)
+
+
+def test_an_average_below_the_target_goes_on_and_the_cap_stops_it():
+    j, policy = judge(), StandStill()
+    assert not j.done(100, lambda: policy)  # standing still earns far less than 300
+    assert j.next_eval == 200 and j.solved_at is None
+    capped = judge(max_minutes=0.0)
+    assert capped.done(1, lambda: policy)
+    out = capped.outcome(policy, 1)
+    assert math.isinf(out.minutes) and "not reached" in out.line()
+
+
+def test_medians_count_unreached_runs_at_the_cap():
+    assert solve_time._median([5.0, math.inf, 7.0], cap=30.0) == 7.0
+    assert math.isinf(solve_time._median([5.0, math.inf, math.inf], cap=30.0))
+    assert solve_time._ratio(math.inf, 6.0, cap=30.0).startswith("> 5.00x")
+    assert solve_time._ratio(24.0, 6.0, cap=30.0) == "4.00x"
