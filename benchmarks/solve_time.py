@@ -104,12 +104,12 @@ def ours(env_id: str, args: argparse.Namespace, seed: int) -> Outcome:
     from agents.train import Run
 
     cfg = get_preset(args.preset).replace(env_id=env_id, seed=seed, env_threads=args.env_threads)
-    judge = _Harness(env_id, args, args.max_minutes)
-
-    def policy() -> Policy:  # copies: evaluating freezes the statistics it is given
-        return Policy(copy.deepcopy(run.agent.actor), copy.deepcopy(run.agent.normalizer))
-
     with tempfile.TemporaryDirectory() as tmp, Run.start(cfg, Path(tmp), log=lambda _: None) as run:
+
+        def policy() -> Policy:  # copies: evaluating freezes the statistics it is given
+            return Policy(copy.deepcopy(run.agent.actor), copy.deepcopy(run.agent.normalizer))
+
+        judge = _Harness(env_id, args, args.max_minutes)  # built, as SB3's model is, off the clock
         while not run.done:
             run.step()
             if judge.done(run.global_step, policy):
@@ -119,7 +119,8 @@ def ours(env_id: str, args: argparse.Namespace, seed: int) -> Outcome:
 
 class _SB3Policy:
     """An SB3 model on its VecNormalize statistics, as ``run_episodes`` plays a policy (the
-    statistics stand still while it plays: training is paused)."""
+    statistics stand still while it plays: training is paused). It predicts for the whole
+    batch at once, so its last bits may depend on how many episodes play together."""
 
     deterministic = True
 
@@ -131,8 +132,10 @@ class _SB3Policy:
 
 
 def sb3(env_id: str, args: argparse.Namespace, seed: int) -> Outcome:
+    import torch
     from stable_baselines3.common.callbacks import BaseCallback
 
+    torch.set_num_threads(args.sb3_torch_threads)  # set here, not left to whatever ran before
     model, venv = zoo_ppo(env_id, seed)
     judge = _Harness(env_id, args, args.sb3_max_minutes)
 
@@ -141,8 +144,10 @@ def sb3(env_id: str, args: argparse.Namespace, seed: int) -> Outcome:
             return not judge.done(self.num_timesteps, lambda: _SB3Policy(model, venv))
 
     model.learn(total_timesteps=10**9, callback=StopAtTarget())
-    venv.close()
-    return judge.outcome(_SB3Policy(model, venv), model.num_timesteps)
+    try:
+        return judge.outcome(_SB3Policy(model, venv), model.num_timesteps)
+    finally:
+        venv.close()
 
 
 def _median(minutes: list[float], cap: float) -> float:
@@ -170,12 +175,15 @@ def main() -> None:
     parser.add_argument("--sb3-seeds", type=int, nargs="+", help="default: --seeds")
     parser.add_argument("--max-minutes", type=float, default=30.0, help="cap for each of ours")
     parser.add_argument("--sb3-max-minutes", type=float, help="default: --max-minutes")
+    parser.add_argument("--sb3-torch-threads", type=int, default=1, help="ours use 1 too")
     parser.add_argument("--eval-every", type=int, default=250_000, help="env steps")
     parser.add_argument("--eval-episodes", type=int, default=100)
     parser.add_argument("--test-episodes", type=int, default=100, help="0 skips the test")
     args = parser.parse_args()
-    args.sb3_seeds = args.sb3_seeds or args.seeds
-    args.sb3_max_minutes = args.sb3_max_minutes or args.max_minutes
+    if args.sb3_seeds is None:
+        args.sb3_seeds = args.seeds
+    if args.sb3_max_minutes is None:
+        args.sb3_max_minutes = args.max_minutes
     print(f"solved = {args.eval_episodes} validation episodes average {TARGET:.0f}, checked every "
           f"{args.eval_every} steps; clocks stop while evaluating", flush=True)  # fmt: skip
     ours_min = []

@@ -8,7 +8,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-pytest.importorskip("stable_baselines3", reason='needs Stable-Baselines3 (pip install -e ".[sb3]")')
 pytest.importorskip("yaml", reason="needs PyYAML (RL Zoo's hyperparameters file)")
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
@@ -53,6 +52,13 @@ def test_an_average_below_the_target_goes_on_and_the_cap_stops_it():
     assert capped.done(1, lambda: policy)
     out = capped.outcome(policy, 1)
     assert math.isinf(out.minutes) and "not reached" in out.line()
+
+
+def test_the_cap_counts_training_time_only(monkeypatch):
+    monkeypatch.setattr(solve_time, "TARGET", math.inf)  # never reached
+    j = judge(max_minutes=0.001 / 60)  # 1 ms of training
+    # The evaluation took longer than the cap, but off the clock: the run goes on.
+    assert not j.done(100, lambda: StandStill()) and j.evaluating_s > 0.001
 
 
 def test_medians_count_unreached_runs_at_the_cap():
