@@ -46,10 +46,10 @@ def main() -> None:
     errors, spreads = [], []
     for seed in range(*args.seeds):
         action = rng.uniform(-1.0, 1.0, 4)
-        true = first_step(seed, action)
-        table = first_step(seed, zero) + first_step(0, action) - reference
+        true, settled = first_step(seed, action), first_step(seed, zero)
+        table = settled + first_step(0, action) - reference
         errors.append(np.abs(true - table))
-        spreads.append(np.abs(true - first_step(seed, zero)))
+        spreads.append(np.abs(true - settled))
     errors, spreads = np.array(errors), np.array(spreads)
     print("| quantity | position: worst table error | speed: worst table error | "
           "speed: action's effect (mean) |")  # fmt: skip
