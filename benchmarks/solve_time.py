@@ -17,8 +17,15 @@ hyperparameters, as RL Zoo runs them (SB3's DummyVecEnv, VecNormalize), on each 
 ``--sb3-envs``: by default the same env, PlanarBiped-v0; add BipedalWalker-v3 for what a Box2D
 user runs today. Each side runs once per seed, and the medians are compared.
 
+``--train-to-end`` keeps our runs training to their ``total_steps`` after the first 300 (the
+time is still the first 300's) and tests the walker they end with: one run per seed gives
+both the time to solve and whether the preset's walker solves. ``--keep DIR`` keeps our runs'
+directories there (checkpoints, logs) instead of discarding them. ``--sb3-seeds`` with no
+seeds runs ours alone. Each evaluation is printed as it happens.
+
     python benchmarks/solve_time.py [--seeds 0 1 2] [--sb3-seeds 0] [--max-minutes 30]
         [--sb3-max-minutes 30] [--sb3-envs PlanarBiped-v0 BipedalWalker-v3]
+        [--train-to-end] [--total-steps N] [--keep DIR]
 
 The last lines are the ratios of the median times to 300 (SB3 / ours), per SB3 env.
 """
@@ -26,6 +33,7 @@ The last lines are the ratios of the median times to 300 (SB3 / ours), per SB3 e
 from __future__ import annotations
 
 import argparse
+import contextlib
 import copy
 import math
 import statistics
@@ -66,18 +74,22 @@ class Outcome:
 class _Harness:
     """The shared judge: a training clock that stops while it plays validation episodes."""
 
-    def __init__(self, env_id: str, args: argparse.Namespace, max_minutes: float) -> None:
-        self.env_id, self.args, self.cap_s = env_id, args, 60 * max_minutes
+    def __init__(
+        self, env_id: str, args: argparse.Namespace, max_minutes: float, to_end: bool = False
+    ) -> None:
+        self.env_id, self.args, self.cap_s, self.to_end = env_id, args, 60 * max_minutes, to_end
         self.start, self.evaluating_s = time.perf_counter(), 0.0
         self.next_eval, self.last = args.eval_every, -math.inf
         self.solved_at: tuple[float, int] | None = None
+        self.trace: list[tuple[int, float, float]] = []  # (steps, training minutes, average)
 
     @property
     def training_s(self) -> float:
         return time.perf_counter() - self.start - self.evaluating_s
 
     def done(self, steps: int, policy: Callable[[], Policy]) -> bool:
-        """Whether to stop at ``steps`` (evaluating ``policy()`` when an evaluation is due)."""
+        """Whether to stop at ``steps`` (evaluating ``policy()`` when an evaluation is due).
+        With ``to_end`` the first average of TARGET is recorded but does not stop the run."""
         if steps >= self.next_eval:
             self.next_eval += self.args.eval_every
             clock, t0 = self.training_s, time.perf_counter()
@@ -86,9 +98,12 @@ class _Harness:
                 num_envs=self.args.eval_episodes,
             ).summary()["average"]  # fmt: skip
             self.evaluating_s += time.perf_counter() - t0
-            if self.last >= TARGET:
+            self.trace.append((steps, clock / 60, self.last))
+            print(f"  {steps} steps, {clock / 60:.1f} min: validation {self.last:.1f}", flush=True)
+            if self.last >= TARGET and self.solved_at is None:
                 self.solved_at = (clock, steps)
-                return True
+                if not self.to_end:
+                    return True
         return self.training_s > self.cap_s
 
     def outcome(self, policy: Policy, steps: int) -> Outcome:
@@ -104,16 +119,26 @@ def ours(env_id: str, args: argparse.Namespace, seed: int) -> Outcome:
     from agents.train import Run
 
     cfg = get_preset(args.preset).replace(env_id=env_id, seed=seed, env_threads=args.env_threads)
-    with tempfile.TemporaryDirectory() as tmp, Run.start(cfg, Path(tmp), log=lambda _: None) as run:
+    if args.total_steps is not None:
+        cfg = cfg.replace(total_steps=args.total_steps)
+    with contextlib.ExitStack() as stack:
+        if args.keep is None:
+            out = Path(stack.enter_context(tempfile.TemporaryDirectory()))
+        else:
+            out = args.keep / f"{args.preset}-seed{seed}"
+        run = stack.enter_context(Run.start(cfg, out, log=lambda _: None))
 
         def policy() -> Policy:  # copies: evaluating freezes the statistics it is given
             return Policy(copy.deepcopy(run.agent.actor), copy.deepcopy(run.agent.normalizer))
 
-        judge = _Harness(env_id, args, args.max_minutes)  # built, as SB3's model is, off the clock
+        # Built, as SB3's model is, off the clock.
+        judge = _Harness(env_id, args, args.max_minutes, to_end=args.train_to_end)
         while not run.done:
             run.step()
             if judge.done(run.global_step, policy):
                 break
+        if args.keep is not None:
+            run.save()  # the walker it ends with, for `python -m agents evaluate DIR`
         return judge.outcome(policy(), run.global_step)
 
 
@@ -172,13 +197,16 @@ def main() -> None:
     parser.add_argument("--env-threads", type=int, default=2, help="ours; 2 on an idle 2-core box")
     parser.add_argument("--sb3-envs", nargs="+", default=["PlanarBiped-v0"])
     parser.add_argument("--seeds", type=int, nargs="+", default=[0], help="ours")
-    parser.add_argument("--sb3-seeds", type=int, nargs="+", help="default: --seeds")
+    parser.add_argument("--sb3-seeds", type=int, nargs="*", help="default: --seeds; none: no SB3")
     parser.add_argument("--max-minutes", type=float, default=30.0, help="cap for each of ours")
     parser.add_argument("--sb3-max-minutes", type=float, help="default: --max-minutes")
     parser.add_argument("--sb3-torch-threads", type=int, default=1, help="ours use 1 too")
     parser.add_argument("--eval-every", type=int, default=250_000, help="env steps")
     parser.add_argument("--eval-episodes", type=int, default=100)
     parser.add_argument("--test-episodes", type=int, default=100, help="0 skips the test")
+    parser.add_argument("--train-to-end", action="store_true", help="ours: on past the first 300")
+    parser.add_argument("--total-steps", type=int, help="ours: instead of the preset's")
+    parser.add_argument("--keep", type=Path, help="ours: keep each run in DIR/PRESET-seedS")
     args = parser.parse_args()
     if args.sb3_seeds is None:
         args.sb3_seeds = args.seeds
@@ -195,7 +223,7 @@ def main() -> None:
     median_ours = _median(ours_min, args.max_minutes)
     print(f"ours: median {median_ours:.1f} min over {len(ours_min)} seeds", flush=True)
     theirs = {}
-    for env_id in args.sb3_envs:
+    for env_id in args.sb3_envs if args.sb3_seeds else []:
         minutes = []
         for seed in args.sb3_seeds:
             out = sb3(env_id, args, seed)

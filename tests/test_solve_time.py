@@ -27,9 +27,9 @@ class StandStill:
         return np.zeros((len(obs), 4))
 
 
-def judge(max_minutes: float = 10.0) -> solve_time._Harness:
+def judge(max_minutes: float = 10.0, to_end: bool = False) -> solve_time._Harness:
     args = Namespace(eval_every=100, eval_episodes=2, test_episodes=2)
-    return solve_time._Harness("PlanarBiped-v0", args, max_minutes)
+    return solve_time._Harness("PlanarBiped-v0", args, max_minutes, to_end=to_end)
 
 
 def test_it_evaluates_only_when_due_and_stops_at_the_target(monkeypatch):
@@ -42,6 +42,15 @@ def test_it_evaluates_only_when_due_and_stops_at_the_target(monkeypatch):
     assert steps == 100 and seconds < j.evaluating_s
     out = j.outcome(policy, 100)
     assert out.steps == 100 and math.isfinite(out.minutes) and math.isfinite(out.test)
+
+
+def test_training_to_the_end_keeps_the_first_time_it_reached_the_target(monkeypatch):
+    monkeypatch.setattr(solve_time, "TARGET", -math.inf)
+    j, policy = judge(to_end=True), StandStill()
+    assert not j.done(100, lambda: policy) and j.solved_at[1] == 100
+    assert not j.done(200, lambda: policy) and j.solved_at[1] == 100  # the first, not the last
+    assert [steps for steps, _, _ in j.trace] == [100, 200]
+    assert j.outcome(policy, 250).steps == 100
 
 
 def test_an_average_below_the_target_goes_on_and_the_cap_stops_it():
