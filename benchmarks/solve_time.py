@@ -21,7 +21,7 @@ user runs today. Each side runs once per seed, and the medians are compared.
 time is still the first 300's) and tests the walker they end with: one run per seed gives
 both the time to solve and whether the preset's walker solves. ``--keep DIR`` keeps our runs'
 directories there (checkpoints, logs) instead of discarding them. ``--sb3-seeds`` with no
-seeds runs ours alone. Each evaluation is printed as it happens.
+seeds runs ours alone, ``--seeds`` with none SB3 alone. Each evaluation is printed as it happens.
 
     python benchmarks/solve_time.py [--seeds 0 1 2] [--sb3-seeds 0] [--max-minutes 30]
         [--sb3-max-minutes 30] [--sb3-envs PlanarBiped-v0 BipedalWalker-v3]
@@ -196,7 +196,7 @@ def main() -> None:
     parser.add_argument("--preset", default="solve")
     parser.add_argument("--env-threads", type=int, default=2, help="ours; 2 on an idle 2-core box")
     parser.add_argument("--sb3-envs", nargs="+", default=["PlanarBiped-v0"])
-    parser.add_argument("--seeds", type=int, nargs="+", default=[0], help="ours")
+    parser.add_argument("--seeds", type=int, nargs="*", default=[0], help="ours; none: SB3 alone")
     parser.add_argument("--sb3-seeds", type=int, nargs="*", help="default: --seeds; none: no SB3")
     parser.add_argument("--max-minutes", type=float, default=30.0, help="cap for each of ours")
     parser.add_argument("--sb3-max-minutes", type=float, help="default: --max-minutes")
@@ -220,8 +220,9 @@ def main() -> None:
         ours_min.append(out.minutes)
         print(f"ours ({args.preset}, {args.env_threads} env threads) on {args.env}, seed {seed}: "
               f"{out.line()}", flush=True)  # fmt: skip
-    median_ours = _median(ours_min, args.max_minutes)
-    print(f"ours: median {median_ours:.1f} min over {len(ours_min)} seeds", flush=True)
+    if ours_min:
+        median_ours = _median(ours_min, args.max_minutes)
+        print(f"ours: median {median_ours:.1f} min over {len(ours_min)} seeds", flush=True)
     theirs = {}
     for env_id in args.sb3_envs if args.sb3_seeds else []:
         minutes = []
@@ -230,7 +231,7 @@ def main() -> None:
             minutes.append(out.minutes)
             print(f"SB3 PPO (RL Zoo) on {env_id}, seed {seed}: {out.line()}", flush=True)
         theirs[env_id] = _median(minutes, args.sb3_max_minutes)
-    for env_id, median in theirs.items():
+    for env_id, median in theirs.items() if ours_min else []:
         ratio = _ratio(median, median_ours, args.sb3_max_minutes)
         print(f"SB3 / ours, SB3 on {env_id}: {ratio}")
 

@@ -75,3 +75,14 @@ def test_medians_count_unreached_runs_at_the_cap():
     assert math.isinf(solve_time._median([5.0, math.inf, math.inf], cap=30.0))
     assert solve_time._ratio(math.inf, 6.0, cap=30.0).startswith("> 5.00x")
     assert solve_time._ratio(24.0, 6.0, cap=30.0) == "4.00x"
+
+
+def test_ours_trains_evaluates_and_keeps_its_run(tmp_path):
+    args = Namespace(
+        preset="solve", env_threads=1, total_steps=8192, keep=tmp_path, train_to_end=True,
+        max_minutes=10.0, eval_every=4096, eval_episodes=2, test_episodes=2,
+    )  # fmt: skip
+    out = solve_time.ours("PlanarBiped-v0", args, seed=5)
+    assert out.steps == 8192 and math.isinf(out.minutes)  # two updates do not walk 300
+    assert math.isfinite(out.validation) and math.isfinite(out.test)
+    assert (tmp_path / "solve-seed5" / "checkpoint.pt").exists()
