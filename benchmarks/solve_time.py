@@ -5,23 +5,26 @@ are judged by one harness: every ``--eval-every`` env steps the current policy (
 action, on its own observation statistics) plays ``--eval-episodes`` validation episodes
 (seed 2000, apart from the test seeds) of the env it trains on; a run stops the first
 time their average reaches 300, or at its cap. The clock is training time: it stops while the
-harness evaluates, on both sides alike. The walker a run stopped with then plays
-``--test-episodes`` test episodes (seed 1000), so the time is that of a walker that solves on
-episodes nothing was chosen on, or not. The 100 validation episodes are Gym's solved window;
+harness evaluates, on both sides alike. The walker a run stopped with (at 300, at its cap or,
+with ``--train-to-end``, at its end) is validated if its last evaluation was of an earlier one
+and then plays ``--test-episodes`` test episodes (seed 1000): whether it solves on episodes
+nothing was chosen on. The 100 validation episodes are Gym's solved window;
 fewer stop too early (20 stopped a walker at 300.8 that averaged 291.0 on the test episodes).
 
 Ours trains with ``--preset`` (default ``solve``; it also stops at the preset's
-``total_steps``, over which its learning rates anneal) with ``--env-threads`` threads
-stepping its vector env. Stable-Baselines3 trains with RL Zoo's BipedalWalker-v3
-hyperparameters, as RL Zoo runs them (SB3's DummyVecEnv, VecNormalize), on each of
-``--sb3-envs``: by default the same env, PlanarBiped-v0; add BipedalWalker-v3 for what a Box2D
-user runs today. Each side runs once per seed, and the medians are compared.
+``total_steps``, or ``--total-steps``, over which its learning rates anneal) with
+``--env-threads`` threads stepping its vector env. Stable-Baselines3 trains with RL Zoo's
+BipedalWalker-v3 hyperparameters, as RL Zoo runs them (SB3's DummyVecEnv, VecNormalize), on
+each of ``--sb3-envs``: by default the same env, PlanarBiped-v0; add BipedalWalker-v3 for
+what a Box2D user runs today. Each side runs once per seed, and the medians are compared.
 
 ``--train-to-end`` keeps our runs training to their ``total_steps`` after the first 300 (the
 time is still the first 300's) and tests the walker they end with: one run per seed gives
 both the time to solve and whether the preset's walker solves. ``--keep DIR`` keeps our runs'
-directories there (checkpoints, logs) instead of discarding them. ``--sb3-seeds`` with no
-seeds runs ours alone, ``--seeds`` with none SB3 alone. Each evaluation is printed as it happens.
+directories there (config, logs and the final checkpoint; the logs' times include the
+evaluations) instead of discarding them. ``--sb3-seeds`` with no seeds runs ours alone,
+``--seeds`` with none and ``--sb3-seeds S ...`` SB3 alone. Each evaluation is printed as it
+happens.
 
     python benchmarks/solve_time.py [--seeds 0 1 2] [--sb3-seeds 0] [--max-minutes 30]
         [--sb3-max-minutes 30] [--sb3-envs PlanarBiped-v0 BipedalWalker-v3]
@@ -57,18 +60,24 @@ TARGET = 300.0
 
 @dataclass
 class Outcome:
-    """One training run's time to TARGET (inf if it was not reached) and its walker's test."""
+    """One training run: when it first reached TARGET, and the walker it stopped with."""
 
-    minutes: float
-    steps: int
-    validation: float  # the average that stopped it (or the last one)
-    test: float = math.nan
+    minutes: float  # training time to the first TARGET average; inf if never reached
+    steps: int  # env steps at that moment (at the end if never reached)
+    end_minutes: float  # training time when the run stopped
+    end_steps: int
+    validation: float  # the validation average of the walker it stopped with
+    test: float = math.nan  # ... and its test average and passing rate
     test_passing: float = math.nan
 
     def line(self) -> str:
-        reached = f"{self.minutes:.1f} min" if math.isfinite(self.minutes) else "not reached"
+        if math.isfinite(self.minutes):
+            reached = f"300 at {self.minutes:.1f} min, {self.steps} steps"
+        else:
+            reached = "300 not reached"
+        end = f"stopped at {self.end_minutes:.1f} min, {self.end_steps} steps"
         test = f"test average {self.test:.1f}, passing {self.test_passing:.2f}"
-        return f"{reached}, {self.steps} steps, validation {self.validation:.1f}, {test}"
+        return f"{reached}; {end}: validation {self.validation:.1f}, {test}"
 
 
 class _Harness:
@@ -92,27 +101,43 @@ class _Harness:
         With ``to_end`` the first average of TARGET is recorded but does not stop the run."""
         if steps >= self.next_eval:
             self.next_eval += self.args.eval_every
-            clock, t0 = self.training_s, time.perf_counter()
-            self.last = run_episodes(
-                policy(), self.env_id, self.args.eval_episodes, SPLIT_SEEDS["validation"],
-                num_envs=self.args.eval_episodes,
-            ).summary()["average"]  # fmt: skip
-            self.evaluating_s += time.perf_counter() - t0
-            self.trace.append((steps, clock / 60, self.last))
-            print(f"  {steps} steps, {clock / 60:.1f} min: validation {self.last:.1f}", flush=True)
+            clock = self.training_s
+            self._validate(policy(), steps)
             if self.last >= TARGET and self.solved_at is None:
                 self.solved_at = (clock, steps)
                 if not self.to_end:
                     return True
         return self.training_s > self.cap_s
 
+    def _validate(self, policy: Policy, steps: int) -> None:
+        """Play the validation episodes off the clock; record and print their average."""
+        clock, t0 = self.training_s, time.perf_counter()
+        self.last = run_episodes(
+            policy, self.env_id, self.args.eval_episodes, SPLIT_SEEDS["validation"],
+            num_envs=self.args.eval_episodes,
+        ).summary()["average"]  # fmt: skip
+        self.evaluating_s += time.perf_counter() - t0
+        self.trace.append((steps, clock / 60, self.last))
+        print(f"  {steps} steps, {clock / 60:.1f} min: validation {self.last:.1f}", flush=True)
+
     def outcome(self, policy: Policy, steps: int) -> Outcome:
-        seconds, steps = self.solved_at or (math.inf, steps)
-        out = Outcome(seconds / 60, steps, self.last)
+        """The run that stopped at ``steps`` with ``policy``: validated (again, if its last
+        evaluation was of an earlier walker) and tested."""
+        end_clock = self.training_s
+        if not self.trace or self.trace[-1][0] != steps:
+            self._validate(policy, steps)
+            if self.last >= TARGET and self.solved_at is None:
+                self.solved_at = (end_clock, steps)
+        seconds, first = self.solved_at or (math.inf, steps)
+        out = Outcome(seconds / 60, first, end_clock / 60, steps, self.last)
         if self.args.test_episodes > 0:
             s = run_episodes(policy, self.env_id, self.args.test_episodes).summary()
             out.test, out.test_passing = s["average"], s["passing_rate"]
         return out
+
+
+def _kept_dir(args: argparse.Namespace, seed: int) -> Path:
+    return args.keep / f"{args.preset}-seed{seed}"
 
 
 def ours(env_id: str, args: argparse.Namespace, seed: int) -> Outcome:
@@ -125,7 +150,7 @@ def ours(env_id: str, args: argparse.Namespace, seed: int) -> Outcome:
         if args.keep is None:
             out = Path(stack.enter_context(tempfile.TemporaryDirectory()))
         else:
-            out = args.keep / f"{args.preset}-seed{seed}"
+            out = _kept_dir(args, seed)
         run = stack.enter_context(Run.start(cfg, out, log=lambda _: None))
 
         def policy() -> Policy:  # copies: evaluating freezes the statistics it is given
@@ -204,12 +229,20 @@ def main() -> None:
     parser.add_argument("--eval-every", type=int, default=250_000, help="env steps")
     parser.add_argument("--eval-episodes", type=int, default=100)
     parser.add_argument("--test-episodes", type=int, default=100, help="0 skips the test")
-    parser.add_argument("--train-to-end", action="store_true", help="ours: on past the first 300")
+    parser.add_argument(
+        "--train-to-end", action="store_true",
+        help="ours: train on to total_steps after the first 300; test the walker it ends with",
+    )  # fmt: skip
     parser.add_argument("--total-steps", type=int, help="ours: instead of the preset's")
     parser.add_argument("--keep", type=Path, help="ours: keep each run in DIR/PRESET-seedS")
     args = parser.parse_args()
     if args.sb3_seeds is None:
         args.sb3_seeds = args.seeds
+    if not args.seeds and not args.sb3_seeds:
+        parser.error("nothing to run: give --seeds (ours) or --sb3-seeds (SB3) one or more seeds")
+    for seed in args.seeds if args.keep is not None else []:  # before any run takes minutes
+        if _kept_dir(args, seed).exists() and any(_kept_dir(args, seed).iterdir()):
+            parser.error(f"{_kept_dir(args, seed)} is not empty; --keep needs a fresh directory")
     if args.sb3_max_minutes is None:
         args.sb3_max_minutes = args.max_minutes
     print(f"solved = {args.eval_episodes} validation episodes average {TARGET:.0f}, checked every "
@@ -220,8 +253,8 @@ def main() -> None:
         ours_min.append(out.minutes)
         print(f"ours ({args.preset}, {args.env_threads} env threads) on {args.env}, seed {seed}: "
               f"{out.line()}", flush=True)  # fmt: skip
-    if ours_min:
-        median_ours = _median(ours_min, args.max_minutes)
+    median_ours = _median(ours_min, args.max_minutes) if ours_min else None
+    if median_ours is not None:
         print(f"ours: median {median_ours:.1f} min over {len(ours_min)} seeds", flush=True)
     theirs = {}
     for env_id in args.sb3_envs if args.sb3_seeds else []:
@@ -231,7 +264,8 @@ def main() -> None:
             minutes.append(out.minutes)
             print(f"SB3 PPO (RL Zoo) on {env_id}, seed {seed}: {out.line()}", flush=True)
         theirs[env_id] = _median(minutes, args.sb3_max_minutes)
-    for env_id, median in theirs.items() if ours_min else []:
+        print(f"SB3 on {env_id}: median {theirs[env_id]:.1f} min over {len(minutes)} seeds")
+    for env_id, median in theirs.items() if median_ours is not None else []:
         ratio = _ratio(median, median_ours, args.sb3_max_minutes)
         print(f"SB3 / ours, SB3 on {env_id}: {ratio}")
 

@@ -50,7 +50,11 @@ def test_training_to_the_end_keeps_the_first_time_it_reached_the_target(monkeypa
     assert not j.done(100, lambda: policy) and j.solved_at[1] == 100
     assert not j.done(200, lambda: policy) and j.solved_at[1] == 100  # the first, not the last
     assert [steps for steps, _, _ in j.trace] == [100, 200]
-    assert j.outcome(policy, 250).steps == 100
+    out = j.outcome(policy, 250)
+    assert out.steps == 100 and out.end_steps == 250
+    # The walker it ended with was validated at its own step, not taken from 200's evaluation.
+    assert j.trace[-1][0] == 250 and out.validation == j.last
+    assert "300 at" in out.line() and "stopped at" in out.line()
 
 
 def test_an_average_below_the_target_goes_on_and_the_cap_stops_it():
@@ -77,12 +81,16 @@ def test_medians_count_unreached_runs_at_the_cap():
     assert solve_time._ratio(24.0, 6.0, cap=30.0) == "4.00x"
 
 
-def test_ours_trains_evaluates_and_keeps_its_run(tmp_path):
+def test_ours_trains_to_the_end_past_the_target_and_keeps_its_run(tmp_path, monkeypatch):
+    monkeypatch.setattr(solve_time, "TARGET", -math.inf)  # reached at the first evaluation
     args = Namespace(
         preset="solve", env_threads=1, total_steps=8192, keep=tmp_path, train_to_end=True,
         max_minutes=10.0, eval_every=4096, eval_episodes=2, test_episodes=2,
     )  # fmt: skip
     out = solve_time.ours("PlanarBiped-v0", args, seed=5)
-    assert out.steps == 8192 and math.isinf(out.minutes)  # two updates do not walk 300
+    assert out.steps == 4096 and math.isfinite(out.minutes)  # the first time it got there
+    assert out.end_steps == 8192 and out.end_minutes >= out.minutes  # and it trained on
     assert math.isfinite(out.validation) and math.isfinite(out.test)
-    assert (tmp_path / "solve-seed5" / "checkpoint.pt").exists()
+    run = tmp_path / "solve-seed5"
+    assert (run / "checkpoint.pt").exists()
+    assert len((run / "updates.csv").read_text().splitlines()) == 1 + 2  # header, two updates
