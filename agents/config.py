@@ -219,11 +219,13 @@ PRESETS: dict[str, Config] = {
     # per update (4 minibatches x 10 epochs), so 4x fewer gradient steps per env step and
     # fewer, larger inference batches.  Not yet shown to reach the study preset's score.
     "fast": Config(num_envs=32, batch_size=4096, minibatch_size=1024),
-    # The shipped ``ppo`` walker's settings: the fast preset's batches with the usual
-    # long-horizon PPO settings instead of the study's (gamma 0.99, lambda 0.95, larger
-    # learning rates, 8 minibatches), annealed to 0 over 4M steps. Measured (README): seeds
-    # 0, 1, 2 -> 292, 285, 318 over 100 test episodes; without annealing one run in two
-    # collapsed late (a KL spike), and gradient clipping with a KL stop held runs at 269-280.
+    # The recommended preset: the fast preset's batches with the usual long-horizon PPO
+    # settings instead of the study's (gamma 0.99, lambda 0.95, larger learning rates, 8
+    # minibatches), annealed to 0 over 6M steps. Without annealing one run in two collapsed
+    # late (a KL spike); gradient clipping with a KL stop held runs at 269-280. Annealed over
+    # 4M steps (as the shipped ``ppo`` walker, seed 2, was trained) 4 of 7 fresh seeds solved,
+    # the rest standing at 280-296 when the rates reached 0; over 6M, 4 of 5 fresh seeds solved
+    # and all 5 reached 300 on validation on the way (README).
     "solve": Config(
         num_envs=32,
         batch_size=4096,
@@ -233,7 +235,7 @@ PRESETS: dict[str, Config] = {
         actor_lr=3e-4,
         critic_lr=1e-3,
         anneal_lr=True,
-        total_steps=4_000_000,
+        total_steps=6_000_000,
     ),
 }
 # The shipped ``ppo-icm`` walker's settings: the solve preset with Pathak et al.'s curiosity
@@ -241,9 +243,14 @@ PRESETS: dict[str, Config] = {
 # eta 0.1 the bonus on standardized observations is 30-60 % of the env reward per step). Chosen
 # over the study's forward model on validation episodes (seed 2000), seeds 10 and 11 of each:
 # 309.6 against 298.9 on average (PPO's solve preset: 310.7); the shipped walker is seed 10
-# (README, docs/runs.md). Until 2026-12-15 this preset had the forward model.
+# (README, docs/runs.md). Until 2026-12-15 this preset had the forward model. It keeps the
+# 4M steps it was chosen with (the solve preset now trains over 6M).
 PRESETS["solve-icm"] = dataclasses.replace(
-    PRESETS["solve"], algo="ppo-icm", icm_variant="pathak", icm_eta=0.001
+    PRESETS["solve"],
+    algo="ppo-icm",
+    icm_variant="pathak",
+    icm_eta=0.001,
+    total_steps=4_000_000,
 )
 
 

@@ -1,5 +1,6 @@
 # PPO against PPO+ICM over three seeds each, with the settings the earlier runs pointed to
-# (now the solve preset's): learning rates annealed to 0 (no late collapse), 4M env steps, and
+# (the solve preset's until 2026-12-15, when it went to 6M steps): learning rates annealed to
+# 0 (no late collapse), 4M env steps, and
 # the curiosity bonus at eta 0.001 (sweeps/icm_eta.yaml: 0.1 -> 273, 0.01 -> 278, 0.001 -> 294 over
 # 100 deterministic test episodes at 3M steps).
 #
