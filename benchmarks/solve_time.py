@@ -101,16 +101,13 @@ class _Harness:
         With ``to_end`` the first average of TARGET is recorded but does not stop the run."""
         if steps >= self.next_eval:
             self.next_eval += self.args.eval_every
-            clock = self.training_s
-            self._validate(policy(), steps)
-            if self.last >= TARGET and self.solved_at is None:
-                self.solved_at = (clock, steps)
-                if not self.to_end:
-                    return True
+            if self._validate(policy(), steps) and not self.to_end:
+                return True
         return self.training_s > self.cap_s
 
-    def _validate(self, policy: Policy, steps: int) -> None:
-        """Play the validation episodes off the clock; record and print their average."""
+    def _validate(self, policy: Policy, steps: int) -> bool:
+        """Play the validation episodes off the clock; record and print their average. True
+        if it is the first to reach TARGET (``solved_at`` then holds this moment)."""
         clock, t0 = self.training_s, time.perf_counter()
         self.last = run_episodes(
             policy, self.env_id, self.args.eval_episodes, SPLIT_SEEDS["validation"],
@@ -119,6 +116,10 @@ class _Harness:
         self.evaluating_s += time.perf_counter() - t0
         self.trace.append((steps, clock / 60, self.last))
         print(f"  {steps} steps, {clock / 60:.1f} min: validation {self.last:.1f}", flush=True)
+        first = self.last >= TARGET and self.solved_at is None
+        if first:
+            self.solved_at = (clock, steps)
+        return first
 
     def outcome(self, policy: Policy, steps: int) -> Outcome:
         """The run that stopped at ``steps`` with ``policy``: validated (again, if its last
@@ -126,8 +127,6 @@ class _Harness:
         end_clock = self.training_s
         if not self.trace or self.trace[-1][0] != steps:
             self._validate(policy, steps)
-            if self.last >= TARGET and self.solved_at is None:
-                self.solved_at = (end_clock, steps)
         seconds, first = self.solved_at or (math.inf, steps)
         out = Outcome(seconds / 60, first, end_clock / 60, steps, self.last)
         if self.args.test_episodes > 0:
@@ -241,8 +240,9 @@ def main() -> None:
     if not args.seeds and not args.sb3_seeds:
         parser.error("nothing to run: give --seeds (ours) or --sb3-seeds (SB3) one or more seeds")
     for seed in args.seeds if args.keep is not None else []:  # before any run takes minutes
-        if _kept_dir(args, seed).exists() and any(_kept_dir(args, seed).iterdir()):
-            parser.error(f"{_kept_dir(args, seed)} is not empty; --keep needs a fresh directory")
+        kept = _kept_dir(args, seed)
+        if kept.exists() and any(kept.iterdir()):
+            parser.error(f"{kept} is not empty; --keep needs a fresh directory")
     if args.sb3_max_minutes is None:
         args.sb3_max_minutes = args.max_minutes
     print(f"solved = {args.eval_episodes} validation episodes average {TARGET:.0f}, checked every "
