@@ -1,4 +1,4 @@
-"""PPO and PPO+ICM agents (PyTorch) for PlanarBiped-v0 / BipedalWalker-v3.
+"""PPO and PPO+ICM agents (PyTorch) for PlanarBiped-v1 / BipedalWalker-v3.
 
 Modules, one concern each:
     config       -- the single typed Config dataclass and the named presets

@@ -11,7 +11,7 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-from agents.config import ALGOS, PRESETS, SPLIT_SEEDS
+from agents.config import ALGOS, PRESETS, SPLIT_SEEDS, Config
 from agents.config_flags import add_config_flags, config_changes, flag, positive_int
 from agents.errors import AgentsError, UsageError
 
@@ -69,7 +69,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     d.add_argument("--preset", default="solve", help="preset of the new run (default solve)")
     d.add_argument("--algo", choices=ALGOS, default=None, help="default: the preset's (ppo)")
-    d.add_argument("--env", default="PlanarBiped-v0")
+    d.add_argument("--env", default=Config.env_id)
     d.add_argument("--steps", type=positive_int, default=200_000)
     d.add_argument("--episodes", type=positive_int, default=100)
     d.add_argument("--seed", type=int, default=0)
@@ -176,7 +176,7 @@ def cmd_demo(args: argparse.Namespace) -> int:
     cfg = cfg.replace(
         algo=args.algo or cfg.algo, env_id=args.env, total_steps=args.steps, seed=args.seed
     )
-    if cfg.algo in pretrained_names() and args.env == "PlanarBiped-v0":
+    if cfg.algo in pretrained_names() and args.env == Config.env_id:
         print(format_table(evaluate(cfg.algo, args.episodes), f"shipped policy {cfg.algo}"))
         video = out / f"{cfg.algo}_shipped.mp4"
         print(f"wrote {record(cfg.algo, video, seed=args.seed)} frames to {video}\n")

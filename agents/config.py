@@ -50,7 +50,7 @@ class Config:
     # --- run ---------------------------------------------------------------------------
     algo: str = "ppo"
     """``ppo`` or ``ppo-icm`` (PPO plus intrinsic curiosity reward)."""
-    env_id: str = "PlanarBiped-v0"
+    env_id: str = "PlanarBiped-v1"
     """Gymnasium env id; needs a 1-D Box observation and a Box action space."""
     total_steps: int = 5_000_000
     """Environment steps (transitions, summed over all envs) to train for; rounded up to a
@@ -63,7 +63,7 @@ class Config:
     """``torch.set_num_threads`` for the run.  1 is fastest for these small networks (the env
     step, not the matmuls, dominates) and leaves the other core free."""
     env_threads: int = 1
-    """Threads that step an env's native batched vector env (PlanarBiped-v0's), 1 = the
+    """Threads that step an env's native batched vector env (PlanarBiped-v1's), 1 = the
     training process's own. More pays only with many envs and free cores: 2 on a 2-core box
     running one training, 1 for sweeps that run a trial per core."""
     checkpoint_every: float = 60.0

@@ -37,7 +37,7 @@ NATIVE_VECTOR_ENTRY_POINT = "bipedal_mj.vector:PlanarBipedVectorEnv"
 
 
 def register_envs() -> None:
-    """Import ``bipedal_mj`` if it is installed, so that ``PlanarBiped-v0`` is registered."""
+    """Import ``bipedal_mj`` if it is installed, so that ``PlanarBiped-v1`` is registered."""
     with contextlib.suppress(ImportError):
         import bipedal_mj  # noqa: F401
 
@@ -128,7 +128,7 @@ def make_vector_env(
 ) -> gym.vector.VectorEnv:
     """Vector env with SAME_STEP autoreset and per-episode seeding (see module doc).
 
-    An env registered with its own batched vector env (PlanarBiped-v0's steps every copy from
+    An env registered with its own batched vector env (PlanarBiped-v1's steps every copy from
     C, on ``env_threads`` threads) gets that one, which seeds episodes and snapshots itself
     exactly; any other a SyncVectorEnv of ``EpisodeSeeding``-wrapped copies. The first
     ``reset()`` uses ``seed``.
@@ -234,7 +234,7 @@ def fell(info: dict[str, Any], i: int, reward: float, terminated: bool) -> bool:
     """Did env ``i``'s finished episode end in a fall?
 
     Uses the env's ``info["fallen"]`` from the final step when it reports one
-    (PlanarBiped-v0); BipedalWalker-v3 does not, there a fall is the -100 terminal reward.
+    (PlanarBiped-v1); BipedalWalker-v3 does not, there a fall is the -100 terminal reward.
     """
     final_info = info.get("final_info", {})
     if "fallen" in final_info and final_info.get("_fallen", np.ones(i + 1, bool))[i]:

@@ -1,17 +1,19 @@
-"""Environment throughput: PlanarBiped-v0 against Box2D's BipedalWalker-v3, in one run.
+"""Environment throughput: PlanarBiped against Box2D's BipedalWalker-v3, in one run.
 
 Every configuration steps the same uniform random actions and resets finished episodes, so
 resets are part of the cost:
 
 - BipedalWalker-v3: single env, Gymnasium's sync and async vector envs, and envpool's C++ port
   of it batched on the same threads as ours (skipped, with the reason, where envpool is missing);
-- PlanarBiped-v0: single env, Gymnasium's sync vector env, the native vector env
+- PlanarBiped (``--env``, default PlanarBiped-v1; PlanarBiped-v0 for the five-substep model):
+  single env, Gymnasium's sync vector env, the native vector env
   (``gymnasium.make_vec``'s default for it; one and two stepping threads);
 - the floor: an env's MuJoCo substeps alone, in C: the time its own ``mujoco.batch`` rollout
   calls took during the same run, so the same steps of the same walkers (the resets'
   ``forward`` calls are not counted); for the single env and the native vector env.
 
-    python benchmarks/env_speed.py [--sizes 1 8 32 128] [--steps 4000] [--no-async] [--chart PNG]
+    python benchmarks/env_speed.py [--env PlanarBiped-v1] [--sizes 1 8 32 128] [--steps 4000]
+        [--no-async] [--chart PNG]
 
 The last lines are the ratios: single env against Box2D's (target >= 1.5) and against its
 floor (target <= 1.5); the native vector env against envpool at the same N and threads
@@ -54,6 +56,7 @@ def draw_chart(path: str, curves: dict[str, dict[int, float]], singles: dict[str
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--env", default="PlanarBiped-v1", help="our env id")
     parser.add_argument("--sizes", type=int, nargs="+", default=[1, 8, 32, 128])
     parser.add_argument("--steps", type=int, default=4000, help="env steps per measurement")
     parser.add_argument("--no-async", action="store_true", help="skip Box2D's async vector env")
@@ -63,16 +66,16 @@ def main() -> None:
     print(f"{args.steps} random-action env steps per measurement; env steps per second:")
     row = "{:34s} {:>10.0f}"
     box2d, _ = single_env("BipedalWalker-v3", args.steps)
-    ours, single_floor = single_env("PlanarBiped-v0", args.steps)
+    ours, single_floor = single_env(args.env, args.steps)
     print(row.format("BipedalWalker-v3 single", box2d))
-    print(row.format("PlanarBiped-v0 single", ours))
+    print(row.format(f"{args.env} single", ours))
     print(row.format("  MuJoCo floor, single", single_floor))
     configs = [  # label, env id, vectorization mode, make_vec keyword arguments
         ("BipedalWalker-v3 sync", "BipedalWalker-v3", "sync", {}),
         ("BipedalWalker-v3 async", "BipedalWalker-v3", "async", {}),
-        ("PlanarBiped-v0 sync", "PlanarBiped-v0", "sync", {"vector_kwargs": SAME_STEP}),
-        ("PlanarBiped-v0 native, 1 thread", "PlanarBiped-v0", NATIVE, {"nthread": 1}),
-        ("PlanarBiped-v0 native, 2 threads", "PlanarBiped-v0", NATIVE, {"nthread": 2}),
+        (f"{args.env} sync", args.env, "sync", {"vector_kwargs": SAME_STEP}),
+        (f"{args.env} native, 1 thread", args.env, NATIVE, {"nthread": 1}),
+        (f"{args.env} native, 2 threads", args.env, NATIVE, {"nthread": 2}),
     ]  # fmt: skip
     best_native, floors, pools = {}, {}, {}
     curves: dict[str, dict[int, float]] = {}  # label -> N -> steps per second, for the chart
@@ -99,7 +102,7 @@ def main() -> None:
                 best_native[(n, threads)] = rate
     if args.chart:
         draw_chart(
-            args.chart, curves, {"BipedalWalker-v3 single": box2d, "PlanarBiped-v0 single": ours}
+            args.chart, curves, {"BipedalWalker-v3 single": box2d, f"{args.env} single": ours}
         )
         print(f"chart: {args.chart}")
     print(f"single env / Box2D single: {ours / box2d:.2f}x (target >= 1.5)")

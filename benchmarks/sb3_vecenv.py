@@ -9,7 +9,7 @@ envs, or ``PlanarBipedVecEnv`` over one native vector env of 32 walkers. Printed
 of the whole ``learn`` (rollouts + updates) and of the rollouts alone (policy inference and
 env stepping, where the VecEnv matters), and the ratios native / DummyVecEnv.
 
-    python benchmarks/sb3_vecenv.py [--env PlanarBiped-v0] [--steps 65536] [--env-threads 1]
+    python benchmarks/sb3_vecenv.py [--env PlanarBiped-v1] [--steps 65536] [--env-threads 1]
 """
 
 from __future__ import annotations
@@ -69,7 +69,7 @@ def run(env_id: str, steps: int, native: bool, env_threads: int, seed: int = 0) 
 
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--env", default="PlanarBiped-v0")
+    p.add_argument("--env", default="PlanarBiped-v1")
     p.add_argument("--steps", type=int, default=N_ENVS * N_STEPS)
     p.add_argument("--env-threads", type=int, default=1, help="threads stepping the native env")
     args = p.parse_args()

@@ -9,13 +9,13 @@ from __future__ import annotations
 from pathlib import Path
 
 HYPERPARAMS = Path(__file__).resolve().parent / "rl_zoo_hyperparams" / "ppo.yml"
-ZOO_ENTRY = "PlanarBiped-v0"  # RL Zoo's BipedalWalker-v3 entry under our id
+ZOO_ENTRY = "PlanarBiped-v1"  # RL Zoo's BipedalWalker-v3 entry under our id
 # Keys of an RL Zoo entry that are not PPO's arguments.
 _NOT_PPO = ("normalize", "n_envs", "n_timesteps", "policy")
 
 
 def zoo_settings() -> dict:
-    """RL Zoo's PPO entry for BipedalWalker-v3 (as committed for PlanarBiped-v0)."""
+    """RL Zoo's PPO entry for BipedalWalker-v3 (as committed for PlanarBiped-v1)."""
     import yaml
 
     return yaml.safe_load(HYPERPARAMS.read_text())[ZOO_ENTRY]
@@ -32,7 +32,7 @@ def zoo_ppo(env_id: str, seed: int = 0, venv=None):
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.vec_env import VecNormalize
 
-    import bipedal_mj  # noqa: F401  (registers PlanarBiped-v0)
+    import bipedal_mj  # noqa: F401  (registers PlanarBiped-v1)
 
     if venv is None:
         venv = make_vec_env(env_id, n_envs=N_ENVS, seed=seed)

@@ -1,4 +1,4 @@
-"""Wall-clock time to solve: our PPO on PlanarBiped-v0 against RL Zoo's PPO, one after the other.
+"""Wall-clock time to solve: our PPO on PlanarBiped-v1 against RL Zoo's PPO, one after the other.
 
 "Solved" is what the README means by it: the deterministic walker averages 300. Both trainers
 are judged by one harness: every ``--eval-every`` env steps the current policy (its mean
@@ -15,7 +15,7 @@ Ours trains with ``--preset`` (default ``solve``; it also stops at the preset's
 ``total_steps``, or ``--total-steps``, over which its learning rates anneal) with
 ``--env-threads`` threads stepping its vector env. Stable-Baselines3 trains with RL Zoo's
 BipedalWalker-v3 hyperparameters, as RL Zoo runs them (SB3's DummyVecEnv, VecNormalize), on
-each of ``--sb3-envs``: by default the same env, PlanarBiped-v0; add BipedalWalker-v3 for
+each of ``--sb3-envs``: by default the same env, PlanarBiped-v1; add BipedalWalker-v3 for
 what a Box2D user runs today. Each side runs once per seed, and the medians are compared.
 
 ``--train-to-end`` keeps our runs training to their ``total_steps`` after the first 300 (the
@@ -27,7 +27,7 @@ evaluations) instead of discarding them. ``--sb3-seeds`` with no seeds runs ours
 happens.
 
     python benchmarks/solve_time.py [--seeds 0 1 2] [--sb3-seeds 0] [--max-minutes 30]
-        [--sb3-max-minutes 30] [--sb3-envs PlanarBiped-v0 BipedalWalker-v3]
+        [--sb3-max-minutes 30] [--sb3-envs PlanarBiped-v1 BipedalWalker-v3]
         [--train-to-end] [--total-steps N] [--keep DIR]
 
 The last lines are the ratios of the median times to 300 (SB3 / ours), per SB3 env.
@@ -216,10 +216,10 @@ def _ratio(theirs: float, ours_min: float, cap: float) -> str:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--env", default="PlanarBiped-v0")
+    parser.add_argument("--env", default="PlanarBiped-v1")
     parser.add_argument("--preset", default="solve")
     parser.add_argument("--env-threads", type=int, default=2, help="ours; 2 on an idle 2-core box")
-    parser.add_argument("--sb3-envs", nargs="+", default=["PlanarBiped-v0"])
+    parser.add_argument("--sb3-envs", nargs="+", default=["PlanarBiped-v1"])
     parser.add_argument("--seeds", type=int, nargs="*", default=[0], help="ours; none: SB3 alone")
     parser.add_argument("--sb3-seeds", type=int, nargs="*", help="default: --seeds; none: no SB3")
     parser.add_argument("--max-minutes", type=float, default=30.0, help="cap for each of ours")

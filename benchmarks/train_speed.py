@@ -9,10 +9,10 @@ BipedalWalker-v3 hyperparameters: 32 envs (DummyVecEnv), n_steps 2048, batch 64,
 gamma 0.999, GAE lambda 0.95, ent_coef 0.001, lr 2.5e-4, clip 0.18, VecNormalize obs+reward.
 Its update size is 32 * 2048 = 65536 steps, so ``--steps`` is rounded up to a multiple of
 that for SB3 (one full rollout + update at least).  SB3 keeps torch's default thread count;
-ours uses its config's ``torch_threads`` (1) and steps a native vector env (PlanarBiped-v0's)
+ours uses its config's ``torch_threads`` (1) and steps a native vector env (PlanarBiped-v1's)
 on ``--env-threads`` (2) threads.
 
-    python benchmarks/train_speed.py [--env PlanarBiped-v0] [--steps 65536] [--presets solve seed]
+    python benchmarks/train_speed.py [--env PlanarBiped-v1] [--steps 65536] [--presets solve seed]
 """
 
 from __future__ import annotations
@@ -57,7 +57,7 @@ def sb3(env_id: str, steps: int) -> float:
 
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--env", default="PlanarBiped-v0")
+    p.add_argument("--env", default="PlanarBiped-v1")
     p.add_argument("--steps", type=int, default=SB3_N_ENVS * SB3_N_STEPS)
     p.add_argument(
         "--env-threads", type=int, default=2, help="threads stepping our native vector env"

@@ -1,4 +1,4 @@
-"""BipedalWalker-v3 on MuJoCo: ``gymnasium.make("PlanarBiped-v0")`` after ``import bipedal_mj``."""
+"""BipedalWalker-v3 on MuJoCo: ``gymnasium.make("PlanarBiped-v1")`` after ``import bipedal_mj``."""
 
 from bipedal_mj._gl import choose_gl_backend
 

@@ -14,7 +14,7 @@ def main(argv: list[str] | None = None) -> int:
     rec = sub.add_parser("record", help="record one episode to MP4, offscreen")
     rec.add_argument("--out", default="walk.mp4", help="MP4 path (default: walk.mp4)")
     rec.add_argument("--seed", type=int, default=0)
-    rec.add_argument("--env", default="PlanarBiped-v0", help="env id (default: PlanarBiped-v0)")
+    rec.add_argument("--env", default="PlanarBiped-v1", help="env id (default: PlanarBiped-v1)")
     rec.add_argument(
         "--policy",
         choices=["heuristic", "random"],

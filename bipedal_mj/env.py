@@ -1,4 +1,4 @@
-"""``PlanarBiped-v0``: Gymnasium's BipedalWalker-v3 task on the MuJoCo walker."""
+"""``PlanarBiped-v1``: Gymnasium's BipedalWalker-v3 task on the MuJoCo walker."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ import numpy as np
 from bipedal_mj.constants import FPS
 from bipedal_mj.observation import observation_space
 from bipedal_mj.options import TaskOptions, check_bool, check_int, check_reset_options
-from bipedal_mj.physics import BipedPhysics
+from bipedal_mj.physics import FRAME_SKIP, BipedPhysics
 from bipedal_mj.reward import RewardWeights
 from bipedal_mj.task import ACTION_SHAPE, BipedTask, action_space, check_actions
 from bipedal_mj.terrain import Terrain
@@ -80,7 +80,7 @@ class PlanarBipedEnv(gym.Env):
 
     Terminates on a fall, on x < 0, on reaching the far end of the course, or if the simulation
     ever diverges (``info["diverged"]``). Truncation comes from registration: 1600 steps
-    (``PlanarBipedHardcore-v0``: 2000).
+    (``PlanarBipedHardcore-v1``: 2000).
 
     ## Arguments
 
@@ -93,7 +93,7 @@ class PlanarBipedEnv(gym.Env):
     | ``ctrl_cost_weight`` | ``0.028`` | cost per unit of \\|action\\|, per step (0.00035 * 80) |
     | ``fall_penalty`` | ``-100.0`` | reward of the step that falls |
     | ``terrain_roughness`` | ``1.0`` | grass bumpiness; 1 is Box2D's, 0 flat |
-    | ``frame_skip`` | ``5`` | MuJoCo steps per control step (50 control steps a second) |
+    | ``frame_skip`` | ``4`` | MuJoCo steps per control step (50 control steps a second; v0: 5) |
     | ``contact_flag`` | ``"box2d"`` | ``"box2d"``: Box2D's listener (on within a landing's step, |
     |  |  | off when any contact ends); ``"touching"``: touched at the step's start |
     | ``width``, ``height`` | ``600``, ``400`` | frame size of ``rgb_array`` |
@@ -101,10 +101,16 @@ class PlanarBipedEnv(gym.Env):
 
     ## Version history
 
-    From 2026-12-15 on, a change of dynamics, observation or reward gets a new id (v1, ...) and
-    results name the id they came from. The two changes below came before that rule and kept
-    v0; results from before them are marked with their date.
+    From 2026-12-15 on, a change of dynamics, observation or reward gets a new id and results
+    name the id they came from; an older id keeps its dynamics (``bipedal_mj.registration``).
+    The two changes listed under v0 came before that rule and kept v0; results from before
+    them are marked with their date.
 
+    - v1 (2026-12-15): four MuJoCo substeps a control step instead of five, the model and its
+      fitted parameters unchanged (``PlanarBiped-v0`` is registered with ``frame_skip=5``):
+      a fifth fewer substeps. Against Box2D (docs/comparison/report.md), no quantity's
+      one-step error grew by more than 7 % (most shrank), and Gymnasium's heuristic walker
+      falls closer to Box2D's rate (seeds 100-299: two-proportion z -3.6, v0's -5.1).
     - v0 (2026-12-12 on): motors as Box2D's velocity constraints (a frictionloss tendon to a
       rotor spun at the target speed), landings flagged within their step, contact parameters
       fitted to Box2D's one-step transitions. Until 2026-12-12 the same id had velocity servos
@@ -124,7 +130,7 @@ class PlanarBipedEnv(gym.Env):
         ctrl_cost_weight: float = RewardWeights.ctrl,
         fall_penalty: float = RewardWeights.fall,
         terrain_roughness: float = 1.0,
-        frame_skip: int = 5,
+        frame_skip: int = FRAME_SKIP,
         contact_flag: str = "box2d",
         width: int = 600,
         height: int = 400,
@@ -179,7 +185,7 @@ class PlanarBipedEnv(gym.Env):
     def render(self) -> np.ndarray | None:
         if self.render_mode is None:
             gym.logger.warn(
-                'render() needs a render_mode, e.g. gymnasium.make("PlanarBiped-v0", '
+                'render() needs a render_mode, e.g. gymnasium.make("PlanarBiped-v1", '
                 'render_mode="rgb_array")'
             )
             return None

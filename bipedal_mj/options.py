@@ -15,7 +15,13 @@ from typing import Any
 import numpy as np
 
 from bipedal_mj.constants import INITIAL_RANDOM
-from bipedal_mj.physics import CONTACT_FLAGS, N_OBSTACLE_TILES, WINDOW_AHEAD, WINDOW_BEHIND
+from bipedal_mj.physics import (
+    CONTACT_FLAGS,
+    FRAME_SKIP,
+    N_OBSTACLE_TILES,
+    WINDOW_AHEAD,
+    WINDOW_BEHIND,
+)
 from bipedal_mj.reward import RewardWeights
 from bipedal_mj.terrain import Terrain, terrain_from
 
@@ -33,7 +39,7 @@ class TaskOptions:
     ctrl_cost_weight: float = RewardWeights.ctrl
     fall_penalty: float = RewardWeights.fall
     terrain_roughness: float = 1.0
-    frame_skip: int = 5
+    frame_skip: int = FRAME_SKIP
     contact_flag: str = "box2d"
 
     def __post_init__(self) -> None:

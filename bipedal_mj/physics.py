@@ -27,6 +27,8 @@ from bipedal_mj.tiles import TileWindow, ground_pieces, obstacle_pieces
 
 # Motor target speeds, in action order hip 1, knee 1, hip 2, knee 2.
 MOTOR_SPEEDS = np.array([SPEED_HIP, SPEED_KNEE, SPEED_HIP, SPEED_KNEE])
+# MuJoCo steps per control step: PlanarBiped-v1's (v0 took 5; the env ids' version history).
+FRAME_SKIP = 4
 WALKER_DOFS = 7  # hull x, z, pitch, hip 1, knee 1, hip 2, knee 2; the motors' rotors follow
 # The window of terrain placed around the hull origin: what a foot or the hull can touch. The
 # feet reach 2.3 from the hips, a fallen hull 1.2 from its origin. (The lidar needs no tiles.)
@@ -83,7 +85,7 @@ class BipedPhysics:
     def __init__(
         self,
         n: int = 1,
-        frame_skip: int = 5,
+        frame_skip: int = FRAME_SKIP,
         hardcore: bool = False,
         contact_flag: str = "box2d",
         nthread: int = 1,

@@ -15,7 +15,7 @@ def record_video(
     out: str | Path,
     policy: Policy | None = None,
     *,
-    env_id: str = "PlanarBiped-v0",
+    env_id: str = "PlanarBiped-v1",
     seed: int | None = 0,
     max_steps: int | None = None,
     **env_kwargs,

@@ -1,4 +1,9 @@
-"""Registers PlanarBiped-v0 and PlanarBipedHardcore-v0 with Gymnasium."""
+"""Registers PlanarBiped-v1 and PlanarBipedHardcore-v1 with Gymnasium, and their v0 forms.
+
+The ids' version history is in ``PlanarBipedEnv``'s docstring. An older id keeps the dynamics
+its results came from through its registered keyword arguments, so its walkers and tables stay
+reproducible.
+"""
 
 from __future__ import annotations
 
@@ -6,15 +11,20 @@ import gymnasium as gym
 
 ENTRY_POINT = "bipedal_mj.env:PlanarBipedEnv"
 VECTOR_ENTRY_POINT = "bipedal_mj.vector:PlanarBipedVectorEnv"
+LATEST_ID = "PlanarBiped-v1"
+LATEST_HARDCORE_ID = "PlanarBipedHardcore-v1"
+V0 = {"frame_skip": 5}  # v0 stepped the same model in five substeps a control step
 
 
 def register_envs() -> None:
     """Register the envs; harmless to call more than once."""
+    normal = dict(max_episode_steps=1600, reward_threshold=300.0)
+    hardcore = dict(max_episode_steps=2000, reward_threshold=300.0)
     specs = {
-        "PlanarBiped-v0": dict(max_episode_steps=1600, reward_threshold=300.0, kwargs={}),
-        "PlanarBipedHardcore-v0": dict(
-            max_episode_steps=2000, reward_threshold=300.0, kwargs={"hardcore": True}
-        ),
+        LATEST_ID: normal | {"kwargs": {}},
+        LATEST_HARDCORE_ID: hardcore | {"kwargs": {"hardcore": True}},
+        "PlanarBiped-v0": normal | {"kwargs": dict(V0)},
+        "PlanarBipedHardcore-v0": hardcore | {"kwargs": {"hardcore": True, **V0}},
     }
     for env_id, spec in specs.items():
         if env_id not in gym.registry:

@@ -1,4 +1,4 @@
-"""Stable-Baselines3 on the native vector env: ``make_sb3_vec_env("PlanarBiped-v0", n_envs=32)``.
+"""Stable-Baselines3 on the native vector env: ``make_sb3_vec_env("PlanarBiped-v1", n_envs=32)``.
 
 ``PlanarBipedVecEnv`` is an SB3 ``VecEnv`` over a Gymnasium vector env in ``SAME_STEP`` autoreset
 mode (``PlanarBipedVectorEnv``, all walkers stepped together from C). It returns what
@@ -10,7 +10,7 @@ list of dicts is done per env in Python.
     from stable_baselines3 import PPO
     from bipedal_mj.sb3 import make_sb3_vec_env
 
-    venv = make_sb3_vec_env("PlanarBiped-v0", n_envs=32, seed=0)
+    venv = make_sb3_vec_env("PlanarBiped-v1", n_envs=32, seed=0)
     PPO("MlpPolicy", venv).learn(1_000_000)
 
 Wrap it in ``VecMonitor`` for episode returns in the logs (there are no per-env ``Monitor``s).
@@ -211,7 +211,7 @@ def _split_info(info: dict[str, Any], n: int, skip: Sequence[str] = ()) -> list[
 
 
 def make_sb3_vec_env(
-    env_id: str = "PlanarBiped-v0",
+    env_id: str = "PlanarBiped-v1",
     n_envs: int = 1,
     seed: int | None = None,
     **env_kwargs: Any,
@@ -219,8 +219,8 @@ def make_sb3_vec_env(
     """The native vector env for ``env_id`` as an SB3 ``VecEnv`` of ``n_envs`` walkers.
 
     Args:
-        env_id: a registered id with a vector entry point (``PlanarBiped-v0``,
-            ``PlanarBipedHardcore-v0``).
+        env_id: a registered id with a vector entry point (``PlanarBiped-v1``,
+            ``PlanarBipedHardcore-v1``).
         n_envs: number of walkers.
         seed: if given, the first ``reset()`` seeds env i with ``seed + i`` (as SB3's
             ``make_vec_env(..., seed=seed)``); later resets continue each env's generator.

@@ -1,8 +1,8 @@
-"""The native vector env: ``gymnasium.make_vec("PlanarBiped-v0", num_envs=N)``.
+"""The native vector env: ``gymnasium.make_vec("PlanarBiped-v1", num_envs=N)``.
 
 All N walkers step together from C (``mujoco.batch``); observations, rewards and episode ends
 are computed for the whole batch in one compiled pass (``bipedal_mj.task``). It behaves exactly
-like Gymnasium's ``SyncVectorEnv`` over N ``PlanarBiped-v0`` envs with
+like Gymnasium's ``SyncVectorEnv`` over N ``PlanarBiped-v1`` envs with
 ``autoreset_mode=SAME_STEP``: a finished episode is reset in the step that ends it, the
 returned observation and info are the new episode's, and the last observation and info of the
 old one are in ``info["final_obs"]`` and ``info["final_info"]`` (with ``_final_obs`` /
@@ -23,7 +23,7 @@ from gymnasium.vector.utils import batch_space
 from bipedal_mj.constants import FPS
 from bipedal_mj.observation import observation_space
 from bipedal_mj.options import TaskOptions, check_int, check_reset_options
-from bipedal_mj.physics import BipedPhysics
+from bipedal_mj.physics import FRAME_SKIP, BipedPhysics
 from bipedal_mj.reward import RewardWeights
 from bipedal_mj.task import ACTION_SHAPE, BipedTask, action_space, check_actions
 from bipedal_mj.terrain import Terrain
@@ -51,14 +51,14 @@ class PlanarBipedVectorEnv(VectorEnv):
         ctrl_cost_weight: float = RewardWeights.ctrl,
         fall_penalty: float = RewardWeights.fall,
         terrain_roughness: float = 1.0,
-        frame_skip: int = 5,
+        frame_skip: int = FRAME_SKIP,
         contact_flag: str = "box2d",
         nthread: int = 1,
     ) -> None:
         if render_mode is not None:
             raise ValueError(
                 "the native vector env does not render; record with the single env "
-                '(gymnasium.make("PlanarBiped-v0", render_mode="rgb_array"))'
+                '(gymnasium.make("PlanarBiped-v1", render_mode="rgb_array"))'
             )
         check_int("num_envs", num_envs, low=1)
         if max_episode_steps is not None:

@@ -1,4 +1,4 @@
-"""Side-by-side evidence that PlanarBiped-v0 behaves like Gymnasium's BipedalWalker-v3.
+"""Side-by-side evidence that PlanarBiped-v1 behaves like Gymnasium's BipedalWalker-v3.
 
 ``python -m comparison`` runs both envs (Box2D from the ``box2d`` extra) and writes a Markdown
 report with charts. It stands beside ``bipedal_mj`` and ``agents`` and uses both; neither

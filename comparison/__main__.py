@@ -1,4 +1,4 @@
-"""Command line: ``python -m comparison [--episodes N] [--out report/]`` runs PlanarBiped-v0
+"""Command line: ``python -m comparison [--episodes N] [--out report/]`` runs PlanarBiped-v1
 beside Box2D's BipedalWalker-v3 and writes the comparison report (Box2D from the ``box2d``
 extra)."""
 

@@ -237,7 +237,7 @@ def section(
     if checks:
         text += [
             "",
-            "**Heuristic walker: does PlanarBiped-v0 lie within Box2D's spread?** (return and "
+            "**Heuristic walker: does PlanarBiped-v1 lie within Box2D's spread?** (return and "
             "distance: Box2D's mean ± one episode standard deviation; fall rate: Box2D's rate ± "
             "its 95% binomial interval for this many episodes.)",
             "",

@@ -204,7 +204,7 @@ def section(seeds: list[int], steps: int, out_dir: Path) -> tuple[str, dict]:
             "Whole trajectories part because both walkers are chaotic, so the model is judged "
             "(and fitted, `scripts/fit_model.py`) step by step instead: at every state of Box2D's "
             f"heuristic walk (seeds {held_out[0]}-{held_out[-1]}, which the fit holds out; up to "
-            f"{ONE_STEP_RUN} steps), PlanarBiped-v0 is put into that state and plays Box2D's next "
+            f"{ONE_STEP_RUN} steps), PlanarBiped-v1 is put into that state and plays Box2D's next "
             "action. Error of its next state against "
             "Box2D's (units: m, rad, m/s, rad/s; x, y = hull origin, vx, vy = centre of mass), "
             "beside how much Box2D's state itself changed in that step:",

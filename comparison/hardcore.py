@@ -3,7 +3,7 @@
 - Geometry: every Box2D terrain fixture against ours, vertex for vertex: the ground edges
   against the top faces of our ground tiles, the obstacle polygons against the course's boxes
   and against the collision boxes our obstacle tiles get.
-- One step at a time: PlanarBiped-v0 put into Box2D's states along Box2D's heuristic walk on
+- One step at a time: PlanarBiped-v1 put into Box2D's states along Box2D's heuristic walk on
   hardcore courses plays Box2D's next action; the error where a walker part touches an obstacle
   (a shin against a stump, a foot on a stair, the hull in a pit) beside the error elsewhere.
 - The heuristic walker's outcome on both, and the episode end: time limit and course end.
@@ -22,7 +22,7 @@ from bipedal_mj.terrain import generate_terrain
 from bipedal_mj.tiles import ground_pieces, obstacle_pieces
 from comparison.common import BOX2D_ID, Spread, fmt, md_table
 
-HARDCORE_ID = "PlanarBipedHardcore-v0"
+HARDCORE_ID = "PlanarBipedHardcore-v1"
 BOX2D_HARDCORE_ID = "BipedalWalkerHardcore-v3"  # registered only to point at hardcore=True
 
 

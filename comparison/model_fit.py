@@ -8,7 +8,7 @@ Box2D's polygon skin, joint armature and damping, and how hard the motors' veloc
 is.
 
 The residual is a teacher-forced prediction error: Box2D's walker plays a sequence (its heuristic
-walk, or an open-loop one) and every few steps PlanarBiped-v0 is put into Box2D's state and
+walk, or an open-loop one) and every few steps PlanarBiped-v1 is put into Box2D's state and
 plays the next few of Box2D's actions. Whole trajectories are no use here: both walkers are
 chaotic, so two rollouts part within a few tenths of a second whatever the parameters, and
 their gap measures that chaos more than the model.
@@ -133,7 +133,7 @@ def write_model_values(model: mujoco.MjModel, values: dict[str, float]) -> None:
 
 
 def apply_to_env(env: gym.Env, values: dict[str, float]) -> None:
-    """Give a made PlanarBiped-v0 the knob ``values``: into its model and, where its physics
+    """Give a made PlanarBiped-v1 the knob ``values``: into its model and, where its physics
     steps a ``mujoco.batch``, into the batch's per-walker fields (``batch.expand``)."""
     physics = env.unwrapped.physics
     write_model_values(physics.model, values)
@@ -271,9 +271,9 @@ def record_box2d_runs(
 
 
 class TransitionResidual:
-    """Teacher-forced error of PlanarBiped-v0 on Box2D runs, per knob setting.
+    """Teacher-forced error of PlanarBiped-v1 on Box2D runs, per knob setting.
 
-    From every ``stride``-th state of each run, PlanarBiped-v0 starts in Box2D's state and plays
+    From every ``stride``-th state of each run, PlanarBiped-v1 starts in Box2D's state and plays
     Box2D's next ``horizon`` actions; the residual is the scaled difference of the two walkers'
     states after each of those steps (``STATE_SCALES``).
     """

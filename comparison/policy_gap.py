@@ -1,13 +1,13 @@
-"""What a walker trained on PlanarBiped-v0 leans on that Box2D does not give it.
+"""What a walker trained on PlanarBiped leans on that Box2D does not give it.
 
 Two measurements along a walker's own walk on Box2D's BipedalWalker-v3 (its deterministic
 policy, from the aligned start of each seed):
 
-* **One-step errors by contact phase.** From every Box2D state, PlanarBiped-v0 is put into that
+* **One-step errors by contact phase.** From every Box2D state, PlanarBiped-v1 is put into that
   state and plays Box2D's next action; the RMS error of each quantity, split by which lower legs
   Box2D flags on the ground when the step begins. A gait that spends its time where the model
   errs most (a phase, a quantity) is one that the model lets it exploit.
-* **Falls replayed.** For every Box2D episode that ends in a fall, PlanarBiped-v0 starts in
+* **Falls replayed.** For every Box2D episode that ends in a fall, PlanarBiped-v1 starts in
   Box2D's state ``lead`` steps before the fall and the same walker drives it from there (closed
   loop): does it fall too? If MuJoCo's walker walks on where Box2D's fell, the difference lies in
   those ``lead`` steps. The same replay from moments of Box2D's walk that were not followed by a
@@ -110,7 +110,7 @@ def replay_falls(
     walker: str, runs: list[Box2DRun], leads: tuple[int, ...] = LEADS
 ) -> dict[str, dict[str, int]]:
     """Per lead: how many replays from before Box2D's falls (and from control moments of runs
-    that did not fall there) fell on PlanarBiped-v0 within ``lead + REPLAY_AFTER`` steps."""
+    that did not fall there) fell on PlanarBiped-v1 within ``lead + REPLAY_AFTER`` steps."""
     from bipedal_mj.observation import observe
 
     make_policy = walker_policy(walker)
@@ -197,7 +197,7 @@ def markdown(results: list[dict]) -> str:
     for key in ("per_100_steps", "knee_speed", "knee_speed_elsewhere"):
         cells = [r["one_step_by_phase"]["landings"][key] for r in results]
         lines.append(f"| landings: {key} | " + " | ".join(f"{c:.3f}" for c in cells) + " |")
-    lines += ["", "| replay on PlanarBiped-v0 from Box2D's state | " + " | ".join(walkers) + " |"]
+    lines += ["", "| replay on PlanarBiped-v1 from Box2D's state | " + " | ".join(walkers) + " |"]
     lines.append("|---" * (len(walkers) + 1) + "|")
     for lead in map(str, LEADS):
         cells = []

@@ -99,7 +99,7 @@ def build_report(
 
     summary = _summary(sp, checks, dyn, learn, spd, many, lidar_checks, hard, decided)
     body = [
-        "# PlanarBiped-v0 (MuJoCo) against BipedalWalker-v3 (Box2D)",
+        "# PlanarBiped-v1 (MuJoCo) against BipedalWalker-v3 (Box2D)",
         "",
         f"Written by `python -m comparison --episodes {opts.episodes} "
         f"--learning-steps {opts.learning_steps} --learning-seeds {opts.learning_seeds} "
@@ -225,7 +225,7 @@ def _decide(
         [
             f"**Statistics that decide** (seeds {seeds[0]}-{seeds[-1]}, {len(seeds)} episodes "
             "per env): Box2D's heuristic walker in a newly made env per seed (its outcome "
-            "depends on what its world simulated before), against PlanarBiped-v0; Welch's t for "
+            "depends on what its world simulated before), against PlanarBiped-v1; Welch's t for "
             "return, distance and speed, the pooled two-proportion z for the fall rate, "
             f"MuJoCo minus Box2D. |value| <= {stats.THRESHOLD:g} (about the 95 % level): no "
             "difference shown, not the same. The last two columns: the same test against "

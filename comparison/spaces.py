@@ -11,7 +11,7 @@ from bipedal_mj.observation import OBS_NAMES
 from comparison.common import ENV_IDS, SHORT, md_table
 from comparison.controllers import ControllerResults
 
-# Meaning of each index as Box2D's bipedal_walker.py computes it (PlanarBiped-v0 copies it).
+# Meaning of each index as Box2D's bipedal_walker.py computes it (PlanarBiped-v1 copies it).
 MEANINGS = {
     "hull_angle": "hull angle, rad, counter-clockwise",
     "hull_angular_velocity": "hull angular velocity x 2 / FPS",

@@ -1,7 +1,7 @@
 """Report section 5: steps per second of both envs, single and vectorized, in the same run.
 
 Measured by ``comparison.throughput`` as ``benchmarks/env_speed.py`` measures (same wrappers,
-same random actions, resets included): Box2D's sync vector env against PlanarBiped-v0's native
+same random actions, resets included): Box2D's sync vector env against PlanarBiped-v1's native
 batched one (one thread), at the same number of envs.
 """
 

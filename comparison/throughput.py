@@ -11,7 +11,7 @@ import time
 import gymnasium as gym
 import numpy as np
 
-import bipedal_mj  # noqa: F401  (registers PlanarBiped-v0)
+import bipedal_mj  # noqa: F401  (registers PlanarBiped-v1)
 
 SAME_STEP = {"autoreset_mode": gym.vector.AutoresetMode.SAME_STEP}
 NATIVE = "vector_entry_point"
@@ -33,7 +33,7 @@ def timed_rollouts(env) -> list[float]:
 
 
 def single_env(env_id: str, steps: int) -> tuple[float, float]:
-    """Env steps per second, and for PlanarBiped-v0 also the rate of its C calls alone."""
+    """Env steps per second, and for PlanarBiped-v1 also the rate of its C calls alone."""
     env = gym.make(env_id)
     env.reset(seed=0)
     in_c = timed_rollouts(env) if env_id.startswith("PlanarBiped") else [0.0]

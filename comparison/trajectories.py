@@ -1,6 +1,6 @@
 """Aligned open-loop trajectories of both walkers, in the same physical units.
 
-PlanarBiped-v0 starts in the state Box2D's walker reaches after ``reset()`` and one
+PlanarBiped-v1 starts in the state Box2D's walker reaches after ``reset()`` and one
 ``step(zeros)`` (Box2D snaps the legs onto the hull in that first step), so the Box2D side is
 stepped once with zeros after its reset and both then get the same actions. Every quantity is
 read from the observation (same meaning and scale on both) except the hull's position, read
@@ -29,7 +29,7 @@ from bipedal_mj.constants import (
 )
 
 BOX2D_ID = "BipedalWalker-v3"
-MUJOCO_ID = "PlanarBiped-v0"
+MUJOCO_ID = "PlanarBiped-v1"
 
 # Physical signals recorded after every step, and how each comes out of the observation.
 SIGNALS = (

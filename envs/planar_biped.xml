@@ -18,10 +18,10 @@
 <mujoco model="planar_biped">
   <compiler angle="radian" autolimits="true"/>
 
-  <!-- 50 control steps a second; the env sets timestep = 0.02 / frame_skip. The only force
-       that depends on velocity outside the constraint solver is the joints' small damping,
-       which Euler integrates implicitly. -->
-  <option timestep="0.004" gravity="0 0 -10" integrator="Euler" cone="pyramidal"/>
+  <!-- 50 control steps a second; the env sets timestep = 0.02 / frame_skip (PlanarBiped-v1:
+       4 substeps; v0: 5). The only force that depends on velocity outside the constraint
+       solver is the joints' small damping, which Euler integrates implicitly. -->
+  <option timestep="0.005" gravity="0 0 -10" integrator="Euler" cone="pyramidal"/>
 
   <visual>
     <global offwidth="1280" offheight="720"/>

@@ -5,7 +5,7 @@ needs in their place: how stiff and damped contacts and joint limits are (Box2D'
 solved by iteration), the contact margin that stands in for Box2D's polygon skin, joint
 armature and damping, and how hard the motors' velocity constraint is. This script finds them
 by system identification: Box2D's walker plays its heuristic walk and open-loop sequences
-(``comparison.sequences``), PlanarBiped-v0 is put into Box2D's state every few steps and
+(``comparison.sequences``), PlanarBiped-v1 is put into Box2D's state every few steps and
 plays Box2D's next actions, and ``mujoco.sysid.optimize`` (MuJoCo's bounded Levenberg-Marquardt)
 minimizes the scaled prediction error (``comparison.model_fit.TransitionResidual``). It
 fits on ``FIT_SEQUENCES`` and reports the error on ``HELD_OUT_SEQUENCES`` (other sequences,
@@ -30,7 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
-import bipedal_mj  # noqa: F401  (registers PlanarBiped-v0)
+import bipedal_mj  # noqa: F401  (registers PlanarBiped-v1)
 from bipedal_mj.model import model_path
 from comparison.model_fit import (
     KNOBS,

@@ -1,6 +1,6 @@
-"""Which model change would make Box2D's heuristic walker walk on PlanarBiped-v0 as on Box2D?
+"""Which model change would make Box2D's heuristic walker walk on PlanarBiped-v1 as on Box2D?
 
-The comparison report (section 2) finds the heuristic slower on PlanarBiped-v0 than on Box2D:
+The comparison report (section 2) finds the heuristic slower on PlanarBiped-v1 than on Box2D:
 it stays longer on one leg before the supporting leg is behind it. This runs the heuristic
 over the same seeds on Box2D, on the model as it is, and on variants of the model's contact,
 friction, limit, motor and timestep settings, and prints how each walks, so a candidate fix
@@ -22,7 +22,7 @@ import gymnasium as gym
 import mujoco
 import numpy as np
 
-import bipedal_mj  # noqa: F401  (registers PlanarBiped-v0)
+import bipedal_mj  # noqa: F401  (registers PlanarBiped-v1)
 from comparison.common import ENV_IDS
 from comparison.controllers import phase_lengths, run_episode
 from comparison.model_fit import apply_to_env, read_model_values

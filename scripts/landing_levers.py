@@ -1,7 +1,7 @@
 """Do contact parameters or substeps close the landing gap? One-step knee-speed errors at landings.
 
 From every state of Box2D's walks (the heuristic walker on 10 courses and the shipped
-``ppo-icm`` on 6, up to 600 steps), PlanarBiped-v0 is put into Box2D's state and plays Box2D's
+``ppo-icm`` on 6, up to 600 steps), PlanarBiped-v1 is put into Box2D's state and plays Box2D's
 next action. A landing is a step in which Box2D flags a lower leg that was off the ground at
 its start; the table gives the RMS error of that leg's knee speed there and at every other step,
 and the mean squared scaled one-step error of all 14 quantities (the fit's residual, horizon 1),
@@ -10,7 +10,7 @@ the knee joint's two anchors part at landings and elsewhere: Box2D's time-of-imp
 solves a landing leg's contact without its joints, so the joint opens and the next step's
 position correction closes it, which no MuJoCo hinge can do. The last rows try knees that can
 open (two slide dofs under each knee hinge, held by a soft equality constraint), stepped from
-the same states on the tiles PlanarBiped-v0 placed, beside the rigid model stepped the same way.
+the same states on the tiles PlanarBiped-v1 placed, beside the rigid model stepped the same way.
 
     python scripts/landing_levers.py [--seeds 10] [--steps 600]
 """
@@ -25,7 +25,7 @@ import gymnasium as gym
 import mujoco
 import numpy as np
 
-import bipedal_mj  # noqa: F401  (registers PlanarBiped-v0)
+import bipedal_mj  # noqa: F401  (registers PlanarBiped-v1)
 from bipedal_mj.constants import FPS, MOTORS_TORQUE
 from bipedal_mj.model import build_model, model_path
 from bipedal_mj.physics import MOTOR_SPEEDS, N_GROUND_TILES
@@ -106,8 +106,8 @@ _WALKER_JOINTS = ("root_x", "root_z", "root_pitch", "hip_1", "knee_1", "hip_2", 
 
 def stepped_errors(runs: list, model: mujoco.MjModel, stop_at_impact: bool = False) -> np.ndarray:
     """One-step errors (steps, 14) of ``model`` from Box2D's states: the walker's joints set by
-    name (any other dof at rest), the motors driven as PlanarBiped-v0's, on the tiles that
-    PlanarBiped-v0 placed for the same step. ``stop_at_impact`` (knees that open only) copies
+    name (any other dof at rest), the motors driven as PlanarBiped-v1's, on the tiles that
+    PlanarBiped-v1 placed for the same step. ``stop_at_impact`` (knees that open only) copies
     Box2D's time-of-impact sub-step: at the substep where a lower leg that began the step off
     the ground first touches it, that leg alone is stopped (its knee's slides and hinge take
     the velocities that zero its own), and the joint's equality then pulls it back."""

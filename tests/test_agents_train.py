@@ -22,11 +22,11 @@ torch.set_num_threads(1)
 
 
 def _env_id() -> str:
-    """PlanarBiped-v0 once the env package provides it, BipedalWalker-v3 until then."""
+    """PlanarBiped-v1 once the env package provides it, BipedalWalker-v3 until then."""
     register_envs()
     try:
-        gym.spec("PlanarBiped-v0")
-        return "PlanarBiped-v0"
+        gym.spec("PlanarBiped-v1")
+        return "PlanarBiped-v1"
     except gym.error.Error:
         return "BipedalWalker-v3"
 
@@ -134,7 +134,7 @@ def test_resume_can_extend_a_finished_run(tmp_path):
     assert all(torch.equal(a[k], b[k]) for k in a)
 
 
-@pytest.mark.skipif(ENV != "PlanarBiped-v0", reason="needs the native vector env's snapshot")
+@pytest.mark.skipif(ENV != "PlanarBiped-v1", reason="needs the native vector env's snapshot")
 def test_resume_after_a_model_change_keeps_the_agent_and_restarts_the_episodes(tmp_path):
     from agents.checkpoint import save_checkpoint
 

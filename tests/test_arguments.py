@@ -22,7 +22,7 @@ BAD_KEYWORDS = [
 ]
 
 
-@pytest.mark.parametrize("env_id", ["PlanarBiped-v0", "PlanarBipedHardcore-v0"])
+@pytest.mark.parametrize("env_id", ["PlanarBiped-v1", "PlanarBipedHardcore-v1"])
 @pytest.mark.parametrize(("name", "value", "message"), BAD_KEYWORDS)
 def test_make_rejects_bad_keywords_by_name(env_id, name, value, message):
     with pytest.raises(ValueError, match=message):
@@ -42,7 +42,7 @@ def test_make_rejects_bad_keywords_by_name(env_id, name, value, message):
 )
 def test_single_env_rejects_bad_render_settings(kwargs, message):
     with pytest.raises(ValueError, match=message):
-        gym.make("PlanarBiped-v0", **kwargs)
+        gym.make("PlanarBiped-v1", **kwargs)
 
 
 @pytest.mark.parametrize(
@@ -55,7 +55,7 @@ def test_single_env_rejects_bad_render_settings(kwargs, message):
 )
 def test_vector_env_rejects_bad_sizes(kwargs, message):
     with pytest.raises(ValueError, match=message):
-        gym.make_vec("PlanarBiped-v0", **kwargs)
+        gym.make_vec("PlanarBiped-v1", **kwargs)
 
 
 @pytest.mark.parametrize(
@@ -70,7 +70,7 @@ def test_vector_env_rejects_bad_sizes(kwargs, message):
     ],
 )
 def test_reset_rejects_bad_options_and_keeps_the_episode(options, message):
-    env = gym.make("PlanarBiped-v0")
+    env = gym.make("PlanarBiped-v1")
     obs, _ = env.reset(seed=0)
     env.step(np.zeros(4))
     before = env.unwrapped.task.get_state()
@@ -82,15 +82,15 @@ def test_reset_rejects_bad_options_and_keeps_the_episode(options, message):
 
 
 def test_a_terrain_with_obstacles_needs_hardcore():
-    hard = gym.make("PlanarBipedHardcore-v0")
+    hard = gym.make("PlanarBipedHardcore-v1")
     hard.reset(seed=0)
     course = hard.unwrapped.terrain
     assert len(course.boxes) > 0
     with pytest.raises(ValueError, match="obstacle boxes, but this env was made without hardcore"):
-        gym.make("PlanarBiped-v0").reset(options={"terrain": course})
+        gym.make("PlanarBiped-v1").reset(options={"terrain": course})
 
 
-@pytest.mark.parametrize("env_id", ["PlanarBiped-v0", "PlanarBipedHardcore-v0"])
+@pytest.mark.parametrize("env_id", ["PlanarBiped-v1", "PlanarBipedHardcore-v1"])
 def test_terrain_saved_and_replayed_gives_the_same_course_and_episode(tmp_path, env_id):
     env = gym.make(env_id)
     actions = np.random.default_rng(0).uniform(-1, 1, (60, 4))
@@ -114,7 +114,7 @@ def test_terrain_saved_and_replayed_gives_the_same_course_and_episode(tmp_path, 
 
 
 def test_vector_env_replays_each_copys_course():
-    envs = gym.make_vec("PlanarBipedHardcore-v0", num_envs=3)
+    envs = gym.make_vec("PlanarBipedHardcore-v1", num_envs=3)
     envs.reset(seed=10)
     courses = envs.unwrapped.terrains
     envs.reset(seed=99, options={"terrain": [courses[2], None, courses[0]]})

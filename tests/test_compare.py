@@ -7,14 +7,16 @@ from tests.conftest import requires_box2d
 
 pytestmark = requires_box2d
 
-HEURISTIC_SEED = 15  # a seed on which the heuristic walks past 500 steps on PlanarBiped-v0
+HEURISTIC_SEED = 15  # a seed on which the heuristic walks past 500 steps on PlanarBiped-v1
 
 
 @pytest.fixture(scope="module")
 def results():
     from comparison.controllers import run_controllers
 
-    return run_controllers([0, 1, 2], log=lambda _: None)
+    # Five seeds: with three, whether one index's ranges agree hangs on which one or two of
+    # the chaotic heuristic episodes walk (the report's 20 seeds agree on every index).
+    return run_controllers([0, 1, 2, 3, 4], log=lambda _: None)
 
 
 def test_heuristic_walks_forward_without_falling_on_a_fixed_seed():
@@ -22,7 +24,7 @@ def test_heuristic_walks_forward_without_falling_on_a_fixed_seed():
 
     from comparison.controllers import run_episode
 
-    env = gym.make("PlanarBiped-v0")
+    env = gym.make("PlanarBiped-v1")
     episode = run_episode(env, "heuristic", seed=HEURISTIC_SEED, max_steps=500)
     assert not episode.fallen
     assert episode.distance > 10.0  # over 1 m/s (Box2D's walker averages about 2.6 m/s)
@@ -43,7 +45,7 @@ def test_observation_index_ranges_agree(results):
     from comparison.spaces import index_agrees, observation_stats
 
     box2d = observation_stats(results, "BipedalWalker-v3")
-    mujoco = observation_stats(results, "PlanarBiped-v0")
+    mujoco = observation_stats(results, "PlanarBiped-v1")
     disagree = [
         n for n, b, m in zip(OBS_NAMES, box2d, mujoco, strict=True) if not index_agrees(b, m)
     ]
@@ -58,10 +60,10 @@ def test_observations_are_equal_in_the_same_state():
 
 def test_same_random_actions_and_fall_flags_on_both(results):
     zero_b = results.get("zero", "BipedalWalker-v3")
-    zero_m = results.get("zero", "PlanarBiped-v0")
+    zero_m = results.get("zero", "PlanarBiped-v1")
     # Standing still with motors free: the same episode ends (the walker collapses) on both.
     assert [e.fallen for e in zero_b] == [e.fallen for e in zero_m]
-    assert np.all(np.isfinite([e.ret for e in results.get("random", "PlanarBiped-v0")]))
+    assert np.all(np.isfinite([e.ret for e in results.get("random", "PlanarBiped-v1")]))
 
 
 def test_report_is_written_and_names_every_section(tmp_path):
@@ -149,7 +151,7 @@ def test_aligned_trajectories_start_in_the_same_state():
     from comparison.sequences import hold
     from comparison.trajectories import SIGNALS, record
 
-    b, m = (record(gym.make(e), 3, hold(5)) for e in ("BipedalWalker-v3", "PlanarBiped-v0"))
+    b, m = (record(gym.make(e), 3, hold(5)) for e in ("BipedalWalker-v3", "PlanarBiped-v1"))
     for name in SIGNALS:
         assert abs(b[name][0] - m[name][0]) < 1e-4, name
     assert abs(b["hull_height"][5] - m["hull_height"][5]) < 0.02  # a passive settle tracks
@@ -165,7 +167,7 @@ def test_box2d_state_put_into_planar_biped_reads_back_the_same():
         mujoco_readings,
     )
 
-    box2d, ours = gym.make("BipedalWalker-v3"), gym.make("PlanarBiped-v0")
+    box2d, ours = gym.make("BipedalWalker-v3"), gym.make("PlanarBiped-v1")
     aligned_start(box2d, 5)
     for _ in range(20):  # a moving state, not the settled start
         box2d.step(np.array([0.5, -0.5, -0.3, 0.8], dtype=np.float32))
@@ -206,8 +208,8 @@ def test_heuristic_comparison_states_each_statistic():
     from comparison.stats import compare_episodes, table
 
     seeds = [0, 1, 2]
-    ours = run_controllers(seeds, ("heuristic",), ("PlanarBiped-v0",), log=lambda _: None)
-    compared = compare_episodes(box2d_in_fresh_envs(seeds), ours.get("heuristic", "PlanarBiped-v0"))
+    ours = run_controllers(seeds, ("heuristic",), ("PlanarBiped-v1",), log=lambda _: None)
+    compared = compare_episodes(box2d_in_fresh_envs(seeds), ours.get("heuristic", "PlanarBiped-v1"))
     assert [c.what for c in compared] == ["return", "fall rate", "distance", "speed (m/s)"]
     assert [c.statistic for c in compared] == ["Welch t", "two-proportion z", "Welch t", "Welch t"]
     assert all(np.isfinite(c.value) for c in compared)

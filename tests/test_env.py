@@ -1,4 +1,4 @@
-"""PlanarBiped-v0 against the BipedalWalker-v3 interface and the physics it claims."""
+"""PlanarBiped-v1 against the BipedalWalker-v3 interface and the physics it claims."""
 
 import subprocess
 import sys
@@ -18,7 +18,7 @@ ZERO = np.zeros(4, dtype=np.float32)
 
 
 def make(**kwargs) -> gym.Env:
-    return gym.make("PlanarBiped-v0", **kwargs)
+    return gym.make("PlanarBiped-v1", **kwargs)
 
 
 def rollout(env, seed, steps, actions=None):
@@ -50,7 +50,7 @@ def test_spaces_match_bipedal_walker():
     assert env.action_space == gym.spaces.Box(-1, 1, (4,), np.float32)
     assert env.spec.max_episode_steps == 1600
     assert len(OBS_NAMES) == 24
-    hard = gym.make("PlanarBipedHardcore-v0")
+    hard = gym.make("PlanarBipedHardcore-v1")
     assert hard.spec.max_episode_steps == 2000 and hard.unwrapped.hardcore
 
 
@@ -193,7 +193,7 @@ def test_time_limit_truncates_at_1600():
     assert steps == 1600 and trunc
 
 
-@pytest.mark.parametrize("env_id", ["PlanarBiped-v0", "PlanarBipedHardcore-v0"])
+@pytest.mark.parametrize("env_id", ["PlanarBiped-v1", "PlanarBipedHardcore-v1"])
 def test_reaching_the_end_terminates(env_id):
     env = gym.make(env_id)
     env.reset(seed=0)
@@ -234,16 +234,31 @@ def test_out_of_range_actions_are_clipped():
 
 
 def test_make_vec_and_namespaced_id():
-    envs = gym.make_vec("PlanarBiped-v0", num_envs=2)
+    envs = gym.make_vec("PlanarBiped-v1", num_envs=2)
     obs, _ = envs.reset(seed=0)
     assert obs.shape == (2, 24)
     envs.close()
     code = (
-        "import gymnasium as g; e = g.make('bipedal_mj:PlanarBiped-v0'); "
+        "import gymnasium as g; e = g.make('bipedal_mj:PlanarBiped-v1'); "
         "print(e.reset(seed=0)[0].shape)"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert "(24,)" in out.stdout
+
+
+@pytest.mark.parametrize("hardcore", [False, True])
+def test_v0_is_v1_with_five_substeps(hardcore):
+    """The older id keeps the dynamics its results came from: v1's model, five substeps."""
+    name = "PlanarBipedHardcore" if hardcore else "PlanarBiped"
+    with pytest.warns(DeprecationWarning, match="out of date"):
+        old = gym.make(f"{name}-v0")
+    new, new_at_five = gym.make(f"{name}-v1"), gym.make(f"{name}-v1", frame_skip=5)
+    assert old.unwrapped.physics.frame_skip == 5 and new.unwrapped.physics.frame_skip == 4
+    assert old.unwrapped.physics.model.opt.timestep == pytest.approx(0.004)
+    assert new.unwrapped.physics.model.opt.timestep == pytest.approx(0.005)
+    a, b, c = (rollout(env, seed=3, steps=60) for env in (old, new_at_five, new))
+    assert np.array_equal(a, b)
+    assert len(a) == len(c) and not np.array_equal(a, c)
 
 
 def test_unknown_env_id_is_a_clear_error():
@@ -252,7 +267,7 @@ def test_unknown_env_id_is_a_clear_error():
 
 
 def test_hardcore_course_has_obstacles_and_runs():
-    env = gym.make("PlanarBipedHardcore-v0")
+    env = gym.make("PlanarBipedHardcore-v1")
     env.reset(seed=0)
     assert len(env.unwrapped.physics.terrains[0].boxes) > 0
     for _ in range(100):

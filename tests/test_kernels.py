@@ -61,7 +61,7 @@ def test_step_outcomes_kernel_equals_box2ds_reward_and_episode_end():
     from bipedal_mj.reward import REWARD_TERMS, RewardWeights, weight_array
     from bipedal_mj.task import _outcomes
 
-    env = gym.make("PlanarBiped-v0").unwrapped
+    env = gym.make("PlanarBiped-v1").unwrapped
     env.reset(seed=0)
     physics = env.physics
     rng = np.random.default_rng(1)

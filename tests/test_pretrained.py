@@ -30,7 +30,7 @@ def test_export_ships_a_small_policy_found_by_name(short_run, pretrained_dir, ca
     shipped = pretrained_dir / "tiny.pt"
     assert shipped.exists() and shipped.stat().st_size < (run / "checkpoint.pt").stat().st_size
     policy, payload = load_policy("tiny")
-    assert payload["env_id"] == "PlanarBiped-v0" and "actor_opt" not in payload
+    assert payload["env_id"] == "PlanarBiped-v1" and "actor_opt" not in payload
     assert main(["evaluate", "tiny", "--episodes", "2", "--num-envs", "2"]) == 0
     assert "| 2 |" in capsys.readouterr().out
 

@@ -40,7 +40,7 @@ def test_import_error_names_the_extra(monkeypatch):
 
 def test_passes_sb3_env_checker_style_checks():
     n = 3
-    venv = make_sb3_vec_env("PlanarBiped-v0", n_envs=n, seed=0, max_episode_steps=5)
+    venv = make_sb3_vec_env("PlanarBiped-v1", n_envs=n, seed=0, max_episode_steps=5)
     assert isinstance(venv, VecEnv) and venv.num_envs == n
     # SB3's env_checker checks that apply to a VecEnv: spaces, supported spaces, Box bounds.
     env_checker._check_spaces(venv)
@@ -50,7 +50,7 @@ def test_passes_sb3_env_checker_style_checks():
             venv, venv.observation_space, venv.action_space
         )
         env_checker._check_box_obs(venv.observation_space)
-    single = gym.make("PlanarBiped-v0")
+    single = gym.make("PlanarBiped-v1")
     assert venv.observation_space == single.observation_space
     assert venv.action_space == single.action_space
     assert venv.action_space.dtype == np.float32
@@ -79,7 +79,7 @@ def test_passes_sb3_env_checker_style_checks():
     assert seen_end and all(i["TimeLimit.truncated"] for i in infos)  # the 5-step limit
 
 
-@pytest.mark.parametrize("env_id", ["PlanarBiped-v0", "PlanarBipedHardcore-v0"])
+@pytest.mark.parametrize("env_id", ["PlanarBiped-v1", "PlanarBipedHardcore-v1"])
 def test_steps_exactly_as_dummy_vec_env_through_episode_ends(env_id):
     n, limit, steps = 4, 50, 300  # a short time limit so that truncations happen too
     ours = make_sb3_vec_env(env_id, n_envs=n, max_episode_steps=limit)
@@ -111,7 +111,7 @@ def test_seed_is_used_once_at_the_next_reset():
     assert venv.seed(7) == [7, 8, 9]
     first = venv.reset()
     for i in range(3):
-        expected, _ = gym.make("PlanarBiped-v0").reset(seed=7 + i)
+        expected, _ = gym.make("PlanarBiped-v1").reset(seed=7 + i)
         assert np.array_equal(first[i], expected)
     assert venv._seeds == [None] * 3  # SB3's VecEnv: the stored seeds are spent
     venv.seed(7)
@@ -129,7 +129,7 @@ def test_options_go_to_the_next_reset():
     venv.set_options({"push": 0.0})
     obs = venv.reset()
     for i in range(2):
-        expected, _ = gym.make("PlanarBiped-v0").reset(seed=3 + i, options={"push": 0.0})
+        expected, _ = gym.make("PlanarBiped-v1").reset(seed=3 + i, options={"push": 0.0})
         assert np.array_equal(obs[i], expected)
     venv.set_options([{"push": 0.0}, {"push": 1.0}])
     with pytest.raises(ValueError, match="one set of options"):
@@ -138,9 +138,9 @@ def test_options_go_to_the_next_reset():
 
 def test_attributes_methods_and_wrappers():
     n, limit = 3, 77
-    venv = make_sb3_vec_env("PlanarBipedHardcore-v0", n_envs=n, max_episode_steps=limit)
+    venv = make_sb3_vec_env("PlanarBipedHardcore-v1", n_envs=n, max_episode_steps=limit)
     assert venv.render_mode is None and venv.get_attr("render_mode") == [None] * n
-    spec = gym.make("PlanarBipedHardcore-v0", max_episode_steps=limit).spec
+    spec = gym.make("PlanarBipedHardcore-v1", max_episode_steps=limit).spec
     assert venv.get_attr("spec") == [spec] * n
     assert venv.get_attr("spec", indices=[0, 2]) == [spec] * 2
     assert venv.get_attr("action_space", indices=1) == [venv.action_space]
@@ -160,7 +160,7 @@ def test_attributes_methods_and_wrappers():
 
 
 def test_needs_the_same_step_autoreset_mode():
-    next_step = gym.make_vec("PlanarBiped-v0", num_envs=2, vectorization_mode="sync")
+    next_step = gym.make_vec("PlanarBiped-v1", num_envs=2, vectorization_mode="sync")
     with pytest.raises(ValueError, match="SAME_STEP"):
         PlanarBipedVecEnv(next_step)
 
@@ -222,16 +222,16 @@ def test_rl_zoo_trains_with_our_hyperparameters_and_replays(tmp_path):
         pytest.skip("needs RL Zoo (pip install -e '.[zoo]')")
     yaml = pytest.importorskip("yaml")
     conf = REPO / "benchmarks" / "rl_zoo_hyperparams" / "ppo.yml"
-    common = ["--algo", "ppo", "--env", "PlanarBiped-v0", "-f", str(tmp_path), "--device", "cpu"]
+    common = ["--algo", "ppo", "--env", "PlanarBiped-v1", "-f", str(tmp_path), "--device", "cpu"]
     zoo(
         "train", *common, "--conf-file", str(conf), "-n", "512", "--seed", "0",
         "--eval-freq", "-1", "--hyperparams", "n_envs:2", "n_steps:64",
         cwd=REPO,
     )  # fmt: skip
-    run = tmp_path / "ppo" / "PlanarBiped-v0_1"
-    assert (run / "PlanarBiped-v0.zip").is_file()
-    assert (run / "PlanarBiped-v0" / "vecnormalize.pkl").is_file()  # normalize: true
-    config = dict(yaml.unsafe_load((run / "PlanarBiped-v0" / "config.yml").read_text()))
+    run = tmp_path / "ppo" / "PlanarBiped-v1_1"
+    assert (run / "PlanarBiped-v1.zip").is_file()
+    assert (run / "PlanarBiped-v1" / "vecnormalize.pkl").is_file()  # normalize: true
+    config = dict(yaml.unsafe_load((run / "PlanarBiped-v1" / "config.yml").read_text()))
     assert config["gamma"] == 0.999 and config["clip_range"] == 0.18  # from our file
     assert config["n_envs"] == 2 and config["n_steps"] == 64  # the command line's
     out = zoo(

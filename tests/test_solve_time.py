@@ -29,7 +29,7 @@ class StandStill:
 
 def judge(max_minutes: float = 10.0, to_end: bool = False) -> solve_time._Harness:
     args = Namespace(eval_every=100, eval_episodes=2, test_episodes=2)
-    return solve_time._Harness("PlanarBiped-v0", args, max_minutes, to_end=to_end)
+    return solve_time._Harness("PlanarBiped-v1", args, max_minutes, to_end=to_end)
 
 
 def test_it_evaluates_only_when_due_and_stops_at_the_target(monkeypatch):
@@ -87,7 +87,7 @@ def test_ours_trains_to_the_end_past_the_target_and_keeps_its_run(tmp_path, monk
         preset="solve", env_threads=1, total_steps=8192, keep=tmp_path, train_to_end=True,
         max_minutes=10.0, eval_every=4096, eval_episodes=2, test_episodes=2,
     )  # fmt: skip
-    out = solve_time.ours("PlanarBiped-v0", args, seed=5)
+    out = solve_time.ours("PlanarBiped-v1", args, seed=5)
     assert out.steps == 4096 and math.isfinite(out.minutes)  # the first time it got there
     assert out.end_steps == 8192 and out.end_minutes >= out.minutes  # and it trained on
     assert math.isfinite(out.validation) and math.isfinite(out.test)

@@ -12,12 +12,12 @@ SAME_STEP = {"autoreset_mode": gym.vector.AutoresetMode.SAME_STEP}
 
 
 def native(n, **kwargs):
-    return gym.make_vec("PlanarBiped-v0", num_envs=n, **kwargs)
+    return gym.make_vec("PlanarBiped-v1", num_envs=n, **kwargs)
 
 
 def synced(n, **kwargs):
     return gym.make_vec(
-        "PlanarBiped-v0", num_envs=n, vectorization_mode="sync", vector_kwargs=SAME_STEP, **kwargs
+        "PlanarBiped-v1", num_envs=n, vectorization_mode="sync", vector_kwargs=SAME_STEP, **kwargs
     )
 
 
@@ -100,7 +100,7 @@ def test_episode_seeds_make_episodes_independent_of_history():
     obs_a, _ = a.reset(seed=0)
     obs_b, _ = b.reset(seed=123)  # the base seed no longer matters
     assert np.array_equal(obs_a, obs_b)
-    single = gym.make("PlanarBiped-v0")
+    single = gym.make("PlanarBiped-v1")
     expected, _ = single.reset(seed=seed_of(1, 0))
     assert np.array_equal(obs_a[1], expected)
 
@@ -116,7 +116,7 @@ def test_restart_from_a_snapshot_numbers_the_new_episodes_on():
     snapshot["episodes"] = np.array([3, 5])  # as if it had run a while
     obs = envs.restart_from(snapshot)
     assert list(envs.get_state()["episodes"]) == [4, 6]
-    expected, _ = gym.make("PlanarBiped-v0").reset(seed=seed_of(1, 5))
+    expected, _ = gym.make("PlanarBiped-v1").reset(seed=seed_of(1, 5))
     assert np.array_equal(obs[1], expected)
 
 

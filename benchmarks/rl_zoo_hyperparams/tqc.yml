@@ -2,9 +2,9 @@
 # PlanarBipedHardcore-v0: copied unchanged from rl_zoo3/hyperparams/tqc.yml's BipedalWalker-v3
 # and BipedalWalkerHardcore-v3 entries ("Almost tuned" there for hardcore), renamed to our ids.
 #
-#   python -m rl_zoo3.train --algo tqc --env PlanarBiped-v0 --gym-packages bipedal_mj \
+#   python -m rl_zoo3.train --algo tqc --env PlanarBiped-v1 --gym-packages bipedal_mj \
 #       --conf-file benchmarks/rl_zoo_hyperparams/tqc.yml
-PlanarBiped-v0:
+PlanarBiped-v1: &normal
   n_timesteps: !!float 5e5
   policy: 'MlpPolicy'
   learning_rate: !!float 7.3e-4
@@ -19,7 +19,7 @@ PlanarBiped-v0:
   use_sde: True
   policy_kwargs: "dict(log_std_init=-3, net_arch=[400, 300], use_expln=True)"
 
-PlanarBipedHardcore-v0:
+PlanarBipedHardcore-v1: &hardcore
   n_timesteps: !!float 2e6
   policy: 'MlpPolicy'
   learning_rate: lin_7.3e-4
@@ -32,3 +32,6 @@ PlanarBipedHardcore-v0:
   gradient_steps: 1
   learning_starts: 10000
   policy_kwargs: "dict(net_arch=[400, 300])"
+
+PlanarBiped-v0: *normal
+PlanarBipedHardcore-v0: *hardcore
