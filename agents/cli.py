@@ -176,10 +176,13 @@ def cmd_demo(args: argparse.Namespace) -> int:
     cfg = cfg.replace(
         algo=args.algo or cfg.algo, env_id=args.env, total_steps=args.steps, seed=args.seed
     )
-    if cfg.algo in pretrained_names() and args.env == Config.env_id:
-        print(format_table(evaluate(cfg.algo, args.episodes), f"shipped policy {cfg.algo}"))
+    # The shipped walkers learned normal courses on PlanarBiped-v0; they play the demo's env.
+    if cfg.algo in pretrained_names() and args.env.startswith("PlanarBiped-"):
+        shipped = evaluate(cfg.algo, args.episodes, env_id=args.env)
+        print(format_table(shipped, f"shipped policy {cfg.algo}"))
         video = out / f"{cfg.algo}_shipped.mp4"
-        print(f"wrote {record(cfg.algo, video, seed=args.seed)} frames to {video}\n")
+        frames = record(cfg.algo, video, seed=args.seed, env_id=args.env)
+        print(f"wrote {frames} frames to {video}\n")
     resume = (out / "checkpoint.pt").exists()
     train(cfg, out, resume=resume, progress=sys.stderr.isatty())
     print(format_table(evaluate(out, args.episodes), str(out)))

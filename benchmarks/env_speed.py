@@ -13,11 +13,13 @@ resets are part of the cost:
   ``forward`` calls are not counted); for the single env and the native vector env.
 
     python benchmarks/env_speed.py [--env PlanarBiped-v1] [--sizes 1 8 32 128] [--steps 4000]
-        [--no-async] [--chart PNG]
+        [--rounds 1] [--no-async] [--chart PNG]
 
 The last lines are the ratios: single env against Box2D's (target >= 1.5) and against its
 floor (target <= 1.5); the native vector env against envpool at the same N and threads
-(target >= 1.4), against Box2D's single env, and against its floor (target <= 1.3).
+(target >= 1.4), its floor alone against envpool, against Box2D's single env, and against its
+floor (target <= 1.3). With ``--rounds R`` everything is measured R times in turn and each
+ratio is the median of its R per-round values (each listed).
 """
 
 from __future__ import annotations
@@ -25,7 +27,9 @@ from __future__ import annotations
 import argparse
 import os
 import platform
+import statistics
 
+from bipedal_mj.registration import LATEST_ID
 from comparison.throughput import NATIVE, SAME_STEP, envpool_env, single_env, vector_env
 
 
@@ -54,17 +58,9 @@ def draw_chart(path: str, curves: dict[str, dict[int, float]], singles: dict[str
     plt.close(fig)
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--env", default="PlanarBiped-v1", help="our env id")
-    parser.add_argument("--sizes", type=int, nargs="+", default=[1, 8, 32, 128])
-    parser.add_argument("--steps", type=int, default=4000, help="env steps per measurement")
-    parser.add_argument("--no-async", action="store_true", help="skip Box2D's async vector env")
-    parser.add_argument("--chart", default=None, metavar="PNG", help="also draw the rates here")
-    args = parser.parse_args()
-    print(f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, ", end="")
-    print(f"{args.steps} random-action env steps per measurement; env steps per second:")
-    row = "{:34s} {:>10.0f}"
+def measure(args: argparse.Namespace, row: str) -> tuple[dict, dict, dict]:
+    """One round: every configuration once, printed as it is measured. Returns the ratios by
+    name, the rates by chart line (label -> N -> steps per second) and the single envs' rates."""
     box2d, _ = single_env("BipedalWalker-v3", args.steps)
     ours, single_floor = single_env(args.env, args.steps)
     print(row.format("BipedalWalker-v3 single", box2d))
@@ -77,8 +73,8 @@ def main() -> None:
         (f"{args.env} native, 1 thread", args.env, NATIVE, {"nthread": 1}),
         (f"{args.env} native, 2 threads", args.env, NATIVE, {"nthread": 2}),
     ]  # fmt: skip
-    best_native, floors, pools = {}, {}, {}
-    curves: dict[str, dict[int, float]] = {}  # label -> N -> steps per second, for the chart
+    native, floors, pools = {}, {}, {}
+    curves: dict[str, dict[int, float]] = {}
     for n in args.sizes:
         for threads in (1, 2):
             pool = envpool_env(n, threads, args.steps)
@@ -99,23 +95,52 @@ def main() -> None:
                 floors[(n, threads)] = floor
                 print(row.format(f"  MuJoCo floor N={n}, {threads} thread(s)", floor))
                 curves.setdefault(f"MuJoCo floor, {threads} thread(s)", {})[n] = floor
-                best_native[(n, threads)] = rate
-    if args.chart:
-        draw_chart(
-            args.chart, curves, {"BipedalWalker-v3 single": box2d, f"{args.env} single": ours}
-        )
-        print(f"chart: {args.chart}")
-    print(f"single env / Box2D single: {ours / box2d:.2f}x (target >= 1.5)")
-    print(f"single env floor / single env: {single_floor / ours:.2f}x (target <= 1.5)")
-    for (n, threads), rate in sorted(best_native.items()):
+                native[(n, threads)] = rate
+    ratios = {
+        "single env / Box2D single (target >= 1.5)": ours / box2d,
+        "single env floor / single env (target <= 1.5)": single_floor / ours,
+    }
+    for (n, threads), rate in sorted(native.items()):
         if (n, threads) in pools:
-            print(f"native N={n}, {threads} thread(s) / envpool (same N, threads): "
-                  f"{rate / pools[(n, threads)]:.2f}x (target >= 1.4)")  # fmt: skip
-    (n, threads), rate = max(best_native.items(), key=lambda item: item[1])
-    print(f"native vector env (N={n}, {threads} threads) / Box2D single: {rate / box2d:.2f}x")
-    for (n, threads), rate in sorted(best_native.items()):
-        floor = floors[(n, threads)] / rate
-        print(f"native N={n}, {threads} thread(s): floor / native {floor:.2f}x (target <= 1.3)")
+            key = f"native N={n}, {threads} thread(s) / envpool (same N, threads) (target >= 1.4)"
+            ratios[key] = rate / pools[(n, threads)]
+            key = f"native N={n}, {threads} thread(s): its floor alone / envpool"
+            ratios[key] = floors[(n, threads)] / pools[(n, threads)]
+    for (n, threads), rate in sorted(native.items()):
+        ratios[f"native N={n}, {threads} thread(s) / Box2D single"] = rate / box2d
+        key = f"native N={n}, {threads} thread(s): floor / native (target <= 1.3)"
+        ratios[key] = floors[(n, threads)] / rate
+    singles = {"BipedalWalker-v3 single": box2d, f"{args.env} single": ours}
+    return ratios, curves, singles
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--env", default=LATEST_ID, help="our env id")
+    parser.add_argument("--sizes", type=int, nargs="+", default=[1, 8, 32, 128])
+    parser.add_argument("--steps", type=int, default=4000, help="env steps per measurement")
+    parser.add_argument("--rounds", type=int, default=1, help="measure everything this often")
+    parser.add_argument("--no-async", action="store_true", help="skip Box2D's async vector env")
+    parser.add_argument("--chart", default=None, metavar="PNG", help="also draw the rates here")
+    args = parser.parse_args()
+    print(f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, ", end="")
+    print(f"{args.steps} random-action env steps per measurement; env steps per second:")
+    row = "{:34s} {:>10.0f}"
+    rounds = []
+    for k in range(args.rounds):
+        if args.rounds > 1:
+            print(f"round {k + 1} of {args.rounds}")
+        rounds.append(measure(args, row))
+    if args.chart:
+        _, curves, singles = rounds[-1]
+        draw_chart(args.chart, curves, singles)
+        print(f"chart: {args.chart} (the last round)")
+    # On a box whose speed drifts, a ratio of two rates measured minutes apart is noise: each
+    # round's ratio compares rates measured one after the other, and their median is reported.
+    for name in rounds[0][0]:
+        values = [ratios[name] for ratios, _, _ in rounds]
+        each = "" if len(values) == 1 else f" (rounds: {', '.join(f'{v:.2f}' for v in values)})"
+        print(f"{name}: {statistics.median(values):.2f}x{each}")
 
 
 if __name__ == "__main__":

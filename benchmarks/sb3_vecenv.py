@@ -22,7 +22,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from benchmarks.sb3_zoo import N_ENVS, N_STEPS, zoo_ppo  # noqa: E402
+from benchmarks.sb3_zoo import N_ENVS, N_STEPS, ZOO_ENTRY, zoo_ppo  # noqa: E402
 
 
 def _rollout_timer():
@@ -69,7 +69,7 @@ def run(env_id: str, steps: int, native: bool, env_threads: int, seed: int = 0) 
 
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--env", default="PlanarBiped-v1")
+    p.add_argument("--env", default=ZOO_ENTRY)
     p.add_argument("--steps", type=int, default=N_ENVS * N_STEPS)
     p.add_argument("--env-threads", type=int, default=1, help="threads stepping the native env")
     args = p.parse_args()

@@ -51,7 +51,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from agents.config import SPLIT_SEEDS, get_preset  # noqa: E402
+from agents.config import SPLIT_SEEDS, Config, get_preset  # noqa: E402
 from agents.evaluate import Policy, run_episodes  # noqa: E402
 from benchmarks.sb3_zoo import zoo_ppo  # noqa: E402
 
@@ -216,10 +216,10 @@ def _ratio(theirs: float, ours_min: float, cap: float) -> str:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--env", default="PlanarBiped-v1")
+    parser.add_argument("--env", default=Config.env_id)
     parser.add_argument("--preset", default="solve")
     parser.add_argument("--env-threads", type=int, default=2, help="ours; 2 on an idle 2-core box")
-    parser.add_argument("--sb3-envs", nargs="+", default=["PlanarBiped-v1"])
+    parser.add_argument("--sb3-envs", nargs="+", default=[Config.env_id])
     parser.add_argument("--seeds", type=int, nargs="*", default=[0], help="ours; none: SB3 alone")
     parser.add_argument("--sb3-seeds", type=int, nargs="*", help="default: --seeds; none: no SB3")
     parser.add_argument("--max-minutes", type=float, default=30.0, help="cap for each of ours")

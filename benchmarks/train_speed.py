@@ -57,7 +57,7 @@ def sb3(env_id: str, steps: int) -> float:
 
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--env", default="PlanarBiped-v1")
+    p.add_argument("--env", default=Config.env_id)
     p.add_argument("--steps", type=int, default=SB3_N_ENVS * SB3_N_STEPS)
     p.add_argument(
         "--env-threads", type=int, default=2, help="threads stepping our native vector env"

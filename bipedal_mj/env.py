@@ -106,11 +106,12 @@ class PlanarBipedEnv(gym.Env):
     The two changes listed under v0 came before that rule and kept v0; results from before
     them are marked with their date.
 
-    - v1 (2026-12-15): four MuJoCo substeps a control step instead of five, the model and its
-      fitted parameters unchanged (``PlanarBiped-v0`` is registered with ``frame_skip=5``):
-      a fifth fewer substeps. Against Box2D (docs/comparison/report.md), no quantity's
-      one-step error grew by more than 7 % (most shrank), and Gymnasium's heuristic walker
-      falls closer to Box2D's rate (seeds 100-299: two-proportion z -3.6, v0's -5.1).
+    - v1 (2026-12-15; ``PlanarBipedHardcore-v1`` likewise): four MuJoCo substeps a control
+      step instead of five, the model and its fitted parameters unchanged (the v0 ids are
+      registered with ``frame_skip=5``). Against Box2D (docs/comparison/report.md): of the 14
+      one-step errors, 7 shrank and the joint speeds' grew by up to 6.7 %; Gymnasium's
+      heuristic walker over 300 seeds shows no difference in return or distance and still
+      falls less often than Box2D's (z -3.7; docs/fidelity.md has v0's figures).
     - v0 (2026-12-12 on): motors as Box2D's velocity constraints (a frictionloss tendon to a
       rotor spun at the target speed), landings flagged within their step, contact parameters
       fitted to Box2D's one-step transitions. Until 2026-12-12 the same id had velocity servos

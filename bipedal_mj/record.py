@@ -8,6 +8,8 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 
+from bipedal_mj.registration import LATEST_ID
+
 Policy = Callable[[np.ndarray], np.ndarray]
 
 
@@ -15,7 +17,7 @@ def record_video(
     out: str | Path,
     policy: Policy | None = None,
     *,
-    env_id: str = "PlanarBiped-v1",
+    env_id: str = LATEST_ID,
     seed: int | None = 0,
     max_steps: int | None = None,
     **env_kwargs,

@@ -13,7 +13,7 @@ ENTRY_POINT = "bipedal_mj.env:PlanarBipedEnv"
 VECTOR_ENTRY_POINT = "bipedal_mj.vector:PlanarBipedVectorEnv"
 LATEST_ID = "PlanarBiped-v1"
 LATEST_HARDCORE_ID = "PlanarBipedHardcore-v1"
-V0 = {"frame_skip": 5}  # v0 stepped the same model in five substeps a control step
+V0_KWARGS = {"frame_skip": 5}  # v0 stepped the same model in five substeps a control step
 
 
 def register_envs() -> None:
@@ -23,8 +23,8 @@ def register_envs() -> None:
     specs = {
         LATEST_ID: normal | {"kwargs": {}},
         LATEST_HARDCORE_ID: hardcore | {"kwargs": {"hardcore": True}},
-        "PlanarBiped-v0": normal | {"kwargs": dict(V0)},
-        "PlanarBipedHardcore-v0": hardcore | {"kwargs": {"hardcore": True, **V0}},
+        "PlanarBiped-v0": normal | {"kwargs": dict(V0_KWARGS)},
+        "PlanarBipedHardcore-v0": hardcore | {"kwargs": {"hardcore": True, **V0_KWARGS}},
     }
     for env_id, spec in specs.items():
         if env_id not in gym.registry:

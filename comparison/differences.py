@@ -7,6 +7,7 @@ from pathlib import Path
 
 from bipedal_mj.constants import HIP_RANGE, KNEE_RANGE
 from bipedal_mj.observation import OBS_NAMES
+from bipedal_mj.physics import FRAME_SKIP
 from comparison.common import ENV_IDS, md_table
 from comparison.controllers import Check
 from comparison.model_fit import KNOBS, read_model_values
@@ -36,7 +37,8 @@ def section(spaces: dict, checks: list[Check], dynamics: dict, speed: dict) -> s
             "Both are velocity constraints toward the target speed with a torque bound of "
             "80 \\|a\\|, solved together with contacts and limits: Box2D's is rigid within one "
             "20 ms step; ours (a frictionloss tendon to a rotor spun at the target) is soft over "
-            "5 substeps (solreffriction, solimpfriction: fitted). Speeds past the target come "
+            f"{FRAME_SKIP} substeps (solreffriction, solimpfriction: fitted). Speeds past the "
+            "target come "
             "from falls and free motors on both.",
         ]
     )
@@ -133,7 +135,8 @@ def section(spaces: dict, checks: list[Check], dynamics: dict, speed: dict) -> s
             [
                 "Speed",
                 f"single env: MuJoCo {ratio:.2f}x Box2D's steps per second",
-                "Different engines and step costs (MuJoCo takes 5 substeps per control step).",
+                "Different engines and step costs (MuJoCo takes "
+                f"{FRAME_SKIP} substeps per control step).",
             ]
         )
     text = [md_table(["what", "size (this run)", "why"], rows), "", _model_fit_text()]
@@ -167,7 +170,8 @@ def _model_fit_text() -> str:
         cb, ca = fit["cost_before"], fit["cost_after"]
         lines += [
             "",
-            f"Fit ({FIT_RESULTS.name}): prediction cost on the fit sequences {cb['fit']:.2f} -> "
+            f"Fit ({FIT_RESULTS.name}, made on {fit['env_id']} at {fit['frame_skip']} substeps a "
+            f"control step): prediction cost on the fit sequences {cb['fit']:.2f} -> "
             f"{ca['fit']:.2f}, on the held-out sequences {cb['held_out']:.2f} -> "
             f"{ca['held_out']:.2f}.",
         ]

@@ -14,6 +14,10 @@ other seeds) before and after.
     pip install "mujoco[sysid]"
     python scripts/fit_model.py [--seeds 4] [--steps 400] [--iters 15] [--write]
 
+Every env id steps ``envs/planar_biped.xml`` (the ids differ only in their substeps), so a fit
+written into it changes the dynamics of all of them: it needs a new id, and the older ids a way
+to keep the parameters they were fitted with, before it is written (the env's version history).
+
 ``--write`` puts the fitted values into ``envs/planar_biped.xml`` (targeted attribute edits) only
 if they lower the held-out error *and* leave at least as many of the report's heuristic checks
 (mean return, fall rate, distance of Box2D's heuristic walker over seeds 0-19 within Box2D's
@@ -41,6 +45,7 @@ from comparison.model_fit import (
     write_xml,
 )
 from comparison.sequences import FIT_SEQUENCES, HELD_OUT_SEQUENCES
+from comparison.trajectories import MUJOCO_ID
 
 
 def closed_loop_checks(values: dict[str, float] | None, seeds: range = range(20)) -> dict:
@@ -112,6 +117,8 @@ def main() -> None:
     print(f"cost after:  fit {after['fit']:.4f}, held-out {after['held_out']:.4f}")
     print(f"{fit.evaluations + held.evaluations} evaluations, {time.perf_counter() - start:.0f} s")
     result = {
+        "env_id": MUJOCO_ID,
+        "frame_skip": fit.env.unwrapped.physics.frame_skip,
         "before": base,
         "seeds": args.seeds,
         "steps": args.steps,

@@ -13,6 +13,8 @@ open (two slide dofs under each knee hinge, held by a soft equality constraint),
 the same states on the tiles PlanarBiped-v1 placed, beside the rigid model stepped the same way.
 
     python scripts/landing_levers.py [--seeds 10] [--steps 600]
+
+The numbers in docs/fidelity.md were measured on PlanarBiped-v0, at five substeps.
 """
 
 from __future__ import annotations
@@ -28,7 +30,7 @@ import numpy as np
 import bipedal_mj  # noqa: F401  (registers PlanarBiped-v1)
 from bipedal_mj.constants import FPS, MOTORS_TORQUE
 from bipedal_mj.model import build_model, model_path
-from bipedal_mj.physics import MOTOR_SPEEDS, N_GROUND_TILES
+from bipedal_mj.physics import FRAME_SKIP, MOTOR_SPEEDS, N_GROUND_TILES
 from comparison.model_fit import (
     STATE_SCALES,
     WALKER_GEOMS,
@@ -97,7 +99,7 @@ def compliant_knee_model(solref: tuple[float, float]) -> mujoco.MjModel:
         path = Path(tmp) / "compliant_knees.xml"
         path.write_text(xml)
         model, _ = build_model(N_GROUND_TILES, 0, path=path)
-    model.opt.timestep = 1.0 / (FPS * 5)
+    model.opt.timestep = 1.0 / (FPS * FRAME_SKIP)
     return model
 
 
@@ -142,7 +144,7 @@ def stepped_errors(runs: list, model: mujoco.MjModel, stop_at_impact: bool = Fal
             if stop_at_impact:
                 _step_stopping_landing_legs(model, data)
             else:
-                mujoco.mj_step(model, data, 5)
+                mujoco.mj_step(model, data, FRAME_SKIP)
             # The readings of the stepped state, as BipedPhysics.readings computes them.
             physics.qpos[0], physics.qvel[0] = data.qpos[qadr], data.qvel[vadr]
             errors.append(mujoco_readings(physics) - run.readings[t + 1])
@@ -152,8 +154,9 @@ def stepped_errors(runs: list, model: mujoco.MjModel, stop_at_impact: bool = Fal
 
 
 def _step_stopping_landing_legs(model: mujoco.MjModel, data: mujoco.MjData) -> None:
-    """Five substeps; before each, a lower leg that touches the ground for the first time in
-    this control step is brought to rest through its own knee dofs (slides x, z and hinge)."""
+    """The env's substeps (``FRAME_SKIP``); before each, a lower leg that touches the ground for
+    the first time in this control step is brought to rest through its own knee dofs (slides x,
+    z and hinge)."""
     obj = mujoco.mjtObj
     legs = [mujoco.mj_name2id(model, obj.mjOBJ_GEOM, f"lower_leg_{k}") for k in (1, 2)]
     dofs = [
@@ -169,7 +172,7 @@ def _step_stopping_landing_legs(model: mujoco.MjModel, data: mujoco.MjData) -> N
         return [leg in geoms for leg in legs]
 
     stopped = touching()  # a leg already down does not land in this step
-    for _ in range(5):
+    for _ in range(FRAME_SKIP):
         for k, now in enumerate(touching()):
             if now and not stopped[k]:
                 stopped[k] = True
@@ -239,7 +242,7 @@ def main() -> None:
     for margin in (0.01, 0.025):
         row(f"margin {margin}", measure({**base, "margin": margin}))
     rigid, _ = build_model(N_GROUND_TILES, 0)
-    rigid.opt.timestep = 1.0 / (FPS * 5)
+    rigid.opt.timestep = 1.0 / (FPS * FRAME_SKIP)
     row("rigid knees, stepped as the opening ones", summarize(stepped_errors(runs, rigid), runs))
     for solref in [(0.005, 1.0), (0.02, 1.0), (0.04, 1.0)]:
         errors = stepped_errors(runs, compliant_knee_model(solref))

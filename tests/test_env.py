@@ -259,6 +259,19 @@ def test_v0_is_v1_with_five_substeps(hardcore):
     a, b, c = (rollout(env, seed=3, steps=60) for env in (old, new_at_five, new))
     assert np.array_equal(a, b)
     assert len(a) == len(c) and not np.array_equal(a, c)
+    # The vector envs get the id's substeps too.
+    with pytest.warns(DeprecationWarning, match="out of date"):
+        native = gym.make_vec(f"{name}-v0", num_envs=2)
+        sync = gym.make_vec(f"{name}-v0", num_envs=2, vectorization_mode="sync")
+    assert native.unwrapped.physics.frame_skip == 5
+    assert [env.unwrapped.physics.frame_skip for env in sync.envs] == [5, 5]
+
+
+def test_the_agents_train_on_the_latest_id_by_default():
+    from agents.config import Config
+    from bipedal_mj.registration import LATEST_ID
+
+    assert Config.env_id == LATEST_ID
 
 
 def test_unknown_env_id_is_a_clear_error():

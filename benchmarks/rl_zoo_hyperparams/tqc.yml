@@ -1,5 +1,5 @@
-# RL Zoo (rl_zoo3 2.9.2) TQC (sb3_contrib) hyperparameters for PlanarBiped-v0 /
-# PlanarBipedHardcore-v0: copied unchanged from rl_zoo3/hyperparams/tqc.yml's BipedalWalker-v3
+# RL Zoo (rl_zoo3 2.9.2) TQC (sb3_contrib) hyperparameters for PlanarBiped-v1 /
+# PlanarBipedHardcore-v1 (and their v0 forms, the same entries): copied unchanged from rl_zoo3/hyperparams/tqc.yml's BipedalWalker-v3
 # and BipedalWalkerHardcore-v3 entries ("Almost tuned" there for hardcore), renamed to our ids.
 #
 #   python -m rl_zoo3.train --algo tqc --env PlanarBiped-v1 --gym-packages bipedal_mj \
