@@ -5,14 +5,15 @@ resets are part of the cost:
 
 - BipedalWalker-v3: single env, Gymnasium's sync and async vector envs, and envpool's C++ port
   of it batched on the same threads as ours (skipped, with the reason, where envpool is missing);
-- PlanarBiped (``--env``, default PlanarBiped-v1; PlanarBiped-v0 for the five-substep model):
+- PlanarBiped (``--env``, default PlanarBiped-v1; several ids, such as ``PlanarBiped-v0
+  PlanarBiped-v1`` for what the four substeps bought, are measured in turn within each round):
   single env, Gymnasium's sync vector env, the native vector env
   (``gymnasium.make_vec``'s default for it; one and two stepping threads);
 - the floor: an env's MuJoCo substeps alone, in C: the time its own ``mujoco.batch`` rollout
   calls took during the same run, so the same steps of the same walkers (the resets'
   ``forward`` calls are not counted); for the single env and the native vector env.
 
-    python benchmarks/env_speed.py [--env PlanarBiped-v1] [--sizes 1 8 32 128] [--steps 4000]
+    python benchmarks/env_speed.py [--env PlanarBiped-v1 ...] [--sizes 1 8 32 128] [--steps 4000]
         [--rounds 1] [--no-async] [--chart PNG]
 
 The last lines are the ratios: single env against Box2D's (target >= 1.5) and against its
@@ -25,6 +26,7 @@ ratio is the median of its R per-round values (each listed).
 from __future__ import annotations
 
 import argparse
+import itertools
 import os
 import platform
 import statistics
@@ -43,9 +45,9 @@ def draw_chart(path: str, curves: dict[str, dict[int, float]], singles: dict[str
     fig, ax = plt.subplots(figsize=(8, 5))
     for label, rates in curves.items():
         sizes = sorted(rates)
-        style = ":" if label.startswith("MuJoCo floor") else "-"
+        style = ":" if "MuJoCo floor" in label else "-"
         ax.plot(sizes, [rates[n] for n in sizes], style, marker="o", label=label)
-    for (label, rate), color in zip(singles.items(), ("black", "gray"), strict=True):
+    for (label, rate), color in zip(singles.items(), itertools.cycle(("black", "gray", "silver"))):
         ax.axhline(rate, color=color, ls="--", lw=1, label=label)
     ax.set_xscale("log", base=2)
     ax.set_xlabel("number of envs N")
@@ -62,18 +64,27 @@ def measure(args: argparse.Namespace, row: str) -> tuple[dict, dict, dict]:
     """One round: every configuration once, printed as it is measured. Returns the ratios by
     name, the rates by chart line (label -> N -> steps per second) and the single envs' rates."""
     box2d, _ = single_env("BipedalWalker-v3", args.steps)
-    ours, single_floor = single_env(args.env, args.steps)
     print(row.format("BipedalWalker-v3 single", box2d))
-    print(row.format(f"{args.env} single", ours))
-    print(row.format("  MuJoCo floor, single", single_floor))
+    singles = {"BipedalWalker-v3 single": box2d}
+    ratios = {}
+    for env in args.env:
+        ours, single_floor = single_env(env, args.steps)
+        print(row.format(f"{env} single", ours))
+        print(row.format(f"  MuJoCo floor, {env} single", single_floor))
+        singles[f"{env} single"] = ours
+        ratios[f"{env} single env / Box2D single (target >= 1.5)"] = ours / box2d
+        ratios[f"{env} single env floor / single env (target <= 1.5)"] = single_floor / ours
     configs = [  # label, env id, vectorization mode, make_vec keyword arguments
         ("BipedalWalker-v3 sync", "BipedalWalker-v3", "sync", {}),
         ("BipedalWalker-v3 async", "BipedalWalker-v3", "async", {}),
-        (f"{args.env} sync", args.env, "sync", {"vector_kwargs": SAME_STEP}),
-        (f"{args.env} native, 1 thread", args.env, NATIVE, {"nthread": 1}),
-        (f"{args.env} native, 2 threads", args.env, NATIVE, {"nthread": 2}),
-    ]  # fmt: skip
-    native, floors, pools = {}, {}, {}
+    ]
+    for env in args.env:
+        configs += [
+            (f"{env} sync", env, "sync", {"vector_kwargs": SAME_STEP}),
+            (f"{env} native, 1 thread", env, NATIVE, {"nthread": 1}),
+            (f"{env} native, 2 threads", env, NATIVE, {"nthread": 2}),
+        ]
+    native, floors, pools = {}, {}, {}  # native and floors by (env, N, threads)
     curves: dict[str, dict[int, float]] = {}
     for n in args.sizes:
         for threads in (1, 2):
@@ -92,31 +103,25 @@ def measure(args: argparse.Namespace, row: str) -> tuple[dict, dict, dict]:
             curves.setdefault(label, {})[n] = rate
             if mode == NATIVE:
                 threads = kwargs["nthread"]
-                floors[(n, threads)] = floor
+                floors[(env_id, n, threads)] = floor
                 print(row.format(f"  MuJoCo floor N={n}, {threads} thread(s)", floor))
-                curves.setdefault(f"MuJoCo floor, {threads} thread(s)", {})[n] = floor
-                native[(n, threads)] = rate
-    ratios = {
-        "single env / Box2D single (target >= 1.5)": ours / box2d,
-        "single env floor / single env (target <= 1.5)": single_floor / ours,
-    }
-    for (n, threads), rate in sorted(native.items()):
+                curves.setdefault(f"{env_id} MuJoCo floor, {threads} thread(s)", {})[n] = floor
+                native[(env_id, n, threads)] = rate
+    for (env, n, threads), rate in native.items():
+        which, floor = f"{env} native N={n}, {threads} thread(s)", floors[(env, n, threads)]
         if (n, threads) in pools:
-            key = f"native N={n}, {threads} thread(s) / envpool (same N, threads) (target >= 1.4)"
-            ratios[key] = rate / pools[(n, threads)]
-            key = f"native N={n}, {threads} thread(s): its floor alone / envpool"
-            ratios[key] = floors[(n, threads)] / pools[(n, threads)]
-    for (n, threads), rate in sorted(native.items()):
-        ratios[f"native N={n}, {threads} thread(s) / Box2D single"] = rate / box2d
-        key = f"native N={n}, {threads} thread(s): floor / native (target <= 1.3)"
-        ratios[key] = floors[(n, threads)] / rate
-    singles = {"BipedalWalker-v3 single": box2d, f"{args.env} single": ours}
+            ratios[f"{which} / envpool (same N, threads) (target >= 1.4)"] = (
+                rate / pools[(n, threads)]
+            )
+            ratios[f"{which}: its floor alone / envpool"] = floor / pools[(n, threads)]
+        ratios[f"{which} / Box2D single"] = rate / box2d
+        ratios[f"{which}: floor / native (target <= 1.3)"] = floor / rate
     return ratios, curves, singles
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--env", default=LATEST_ID, help="our env id")
+    parser.add_argument("--env", nargs="+", default=[LATEST_ID], help="our env ids, in turn")
     parser.add_argument("--sizes", type=int, nargs="+", default=[1, 8, 32, 128])
     parser.add_argument("--steps", type=int, default=4000, help="env steps per measurement")
     parser.add_argument("--rounds", type=int, default=1, help="measure everything this often")

@@ -35,9 +35,13 @@ def timed_rollouts(env) -> list[float]:
 def single_env(env_id: str, steps: int) -> tuple[float, float]:
     """Env steps per second, and for PlanarBiped-v1 also the rate of its C calls alone."""
     env = gym.make(env_id)
+    actions = np.random.default_rng(0).uniform(-1, 1, (steps, 4)).astype(np.float32)
+    # An untimed first step: one-time costs (compiled kernels loaded from numba's cache,
+    # Gymnasium's checks of a first step) are not the env's speed.
+    env.reset(seed=0)
+    env.step(actions[0])
     env.reset(seed=0)
     in_c = timed_rollouts(env) if env_id.startswith("PlanarBiped") else [0.0]
-    actions = np.random.default_rng(0).uniform(-1, 1, (steps, 4)).astype(np.float32)
     start = time.perf_counter()
     for action in actions:
         _, _, terminated, truncated, _ = env.step(action)
@@ -56,9 +60,11 @@ def envpool_env(n: int, threads: int, steps: int) -> float | str:
     except ImportError:
         return 'envpool is not installed (pip install -e ".[bench]")'
     envs = envpool.make_gymnasium("BipedalWalker-v3", num_envs=n, num_threads=threads, seed=0)
-    envs.reset()
     actions = np.random.default_rng(0).uniform(-1, 1, (max(steps // n, 5), n, 4))
     actions = actions.astype(np.float32)
+    envs.reset()
+    envs.step(actions[0])  # untimed, as the others' first step
+    envs.reset()
     start = time.perf_counter()
     for action in actions:
         envs.step(action)  # envpool resets finished envs on their next step
@@ -70,11 +76,13 @@ def envpool_env(n: int, threads: int, steps: int) -> float | str:
 def vector_env(env_id: str, n: int, mode: str, kwargs: dict, steps: int) -> tuple[float, float]:
     """Env steps per second, and for the native env also the rate of its C calls alone."""
     envs = gym.make_vec(env_id, num_envs=n, vectorization_mode=mode, **kwargs)
-    envs.reset(seed=0)
     n = envs.num_envs
-    in_c = timed_rollouts(envs) if mode == NATIVE else [0.0]
     actions = np.random.default_rng(0).uniform(-1, 1, (max(steps // n, 5), n, 4))
     actions = actions.astype(np.float32)
+    envs.reset(seed=0)
+    envs.step(actions[0])  # untimed, as single_env's first step
+    envs.reset(seed=0)
+    in_c = timed_rollouts(envs) if mode == NATIVE else [0.0]
     start = time.perf_counter()
     for action in actions:
         envs.step(action)  # SAME_STEP autoreset: finished envs reset inside the step

@@ -17,9 +17,10 @@ def test_rounds_report_each_ratio_as_the_median_of_its_rounds(monkeypatch, capsy
     env_speed.main()
     out = capsys.readouterr().out
     assert out.count("round ") == 3
-    ratio = r"single env / Box2D single \(target >= 1.5\): ([\d.]+)x \(rounds: (.*)\)"
+    ratio = r"PlanarBiped-v1 single env / Box2D single \(target >= 1.5\): "
+    ratio += r"([\d.]+)x \(rounds: (.*)\)"
     line = re.search(ratio, out)
     assert line is not None, out
     rounds = sorted(float(v) for v in line.group(2).split(", "))
     assert len(rounds) == 3 and float(line.group(1)) == rounds[1]
-    assert "native N=2, 2 thread(s): floor / native (target <= 1.3)" in out
+    assert "PlanarBiped-v1 native N=2, 2 thread(s): floor / native (target <= 1.3)" in out
