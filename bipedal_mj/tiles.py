@@ -10,6 +10,7 @@ from __future__ import annotations
 import bisect
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 from bipedal_mj.model import TILE_HALF_DEPTH, TILE_HALF_THICKNESS
@@ -121,17 +122,29 @@ class TileWindow:
                 f"{last - first} terrain pieces lie within [{lo:.2f}, {hi:.2f}] but the model "
                 f"has only {self.n_tiles} tiles for them"
             )
-        wanted = np.arange(first, last)
-        target = np.full(self.n_tiles, -1)
-        target[wanted % self.n_tiles] = wanted
-        changed = target != self.placed
-        self._pos[changed & (target < 0)] = [0.0, 0.0, PARKED_Z]
-        tiles = np.flatnonzero(changed & (target >= 0))
-        pieces = target[tiles]
-        self._pos[tiles] = p.pos[pieces]
-        self._quat[tiles] = p.quat[pieces]
-        self._size[tiles] = p.size[pieces]
+        _place(
+            first, last, self.placed, self._pos, self._quat, self._size, self._aabb,
+            self._rbound, p.pos, p.quat, p.size, p.rbound,
+        )  # fmt: skip
+
+
+@numba.njit(cache=True)
+def _place(
+    first, last, placed, pos, quat, size, aabb, rbound, piece_pos, piece_quat, piece_size,
+    piece_rbound,
+):  # fmt: skip  # pragma: no cover (compiled)
+    """Pieces [first, last) onto their tiles (piece j on tile j % n_tiles), in place; a tile
+    left without one is parked. Only tiles whose piece changes are written."""
+    n_tiles = len(placed)
+    for t in range(n_tiles):
+        j = first + (t - first) % n_tiles  # the first piece from ``first`` on that goes on t
+        want = j if j < last else -1
+        if want == placed[t]:
+            continue
+        placed[t] = want
+        if want < 0:
+            pos[t, 0], pos[t, 1], pos[t, 2] = 0.0, 0.0, PARKED_Z
+            continue
+        pos[t], quat[t], size[t] = piece_pos[want], piece_quat[want], piece_size[want]
         # MuJoCo's broadphase reads these bounds, computed from the size at compile time.
-        self._aabb[tiles, 3:] = p.size[pieces]
-        self._rbound[tiles] = p.rbound[pieces]
-        self.placed = target
+        aabb[t, 3:], rbound[t] = piece_size[want], piece_rbound[want]
