@@ -33,7 +33,7 @@ def timed_rollouts(env) -> list[float]:
 
 
 def single_env(env_id: str, steps: int) -> tuple[float, float]:
-    """Env steps per second, and for PlanarBiped-v1 also the rate of its C calls alone."""
+    """Env steps per second, and for a PlanarBiped id also the rate of its C calls alone."""
     env = gym.make(env_id)
     actions = np.random.default_rng(0).uniform(-1, 1, (steps, 4)).astype(np.float32)
     # An untimed first step: one-time costs (compiled kernels loaded from numba's cache,
