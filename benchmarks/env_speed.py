@@ -84,7 +84,7 @@ def measure(args: argparse.Namespace, row: str) -> tuple[dict, dict, dict]:
             (f"{env} native, 1 thread", env, NATIVE, {"nthread": 1}),
             (f"{env} native, 2 threads", env, NATIVE, {"nthread": 2}),
         ]
-    native, floors, pools = {}, {}, {}  # native and floors by (env, N, threads)
+    native, pools = {}, {}  # native: (rate, its floor) by (env, N, threads)
     curves: dict[str, dict[int, float]] = {}
     for n in args.sizes:
         for threads in (1, 2):
@@ -103,12 +103,11 @@ def measure(args: argparse.Namespace, row: str) -> tuple[dict, dict, dict]:
             curves.setdefault(label, {})[n] = rate
             if mode == NATIVE:
                 threads = kwargs["nthread"]
-                floors[(env_id, n, threads)] = floor
                 print(row.format(f"  MuJoCo floor N={n}, {threads} thread(s)", floor))
                 curves.setdefault(f"{env_id} MuJoCo floor, {threads} thread(s)", {})[n] = floor
-                native[(env_id, n, threads)] = rate
-    for (env, n, threads), rate in native.items():
-        which, floor = f"{env} native N={n}, {threads} thread(s)", floors[(env, n, threads)]
+                native[(env_id, n, threads)] = rate, floor
+    for (env, n, threads), (rate, floor) in native.items():
+        which = f"{env} native N={n}, {threads} thread(s)"
         if (n, threads) in pools:
             ratios[f"{which} / envpool (same N, threads) (target >= 1.4)"] = (
                 rate / pools[(n, threads)]

@@ -22,6 +22,7 @@ import re
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import gymnasium as gym
 import mujoco
@@ -275,13 +276,17 @@ class TransitionResidual:
 
     From every ``stride``-th state of each run, PlanarBiped-v1 starts in Box2D's state and plays
     Box2D's next ``horizon`` actions; the residual is the scaled difference of the two walkers'
-    states after each of those steps (``STATE_SCALES``).
+    states after each of those steps (``STATE_SCALES``). ``env_kwargs`` go to its
+    ``gymnasium.make`` (``frame_skip=5``, say, for another substep count).
     """
 
-    def __init__(self, runs: list[Box2DRun], horizon: int = 3, stride: int = 4) -> None:
+    def __init__(
+        self, runs: list[Box2DRun], horizon: int = 3, stride: int = 4, **env_kwargs: Any
+    ) -> None:
         hardcore = {run.hardcore for run in runs}
         assert len(hardcore) <= 1, "runs on normal and hardcore courses need a residual each"
-        self.env = gym.make(MUJOCO_ID, hardcore=hardcore.pop() if hardcore else False)
+        hardcore_courses = hardcore.pop() if hardcore else False
+        self.env = gym.make(MUJOCO_ID, hardcore=hardcore_courses, **env_kwargs)
         self.model = self.env.unwrapped.physics.model
         self.runs, self.horizon, self.stride = runs, horizon, stride
         self.evaluations = 0

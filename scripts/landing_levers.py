@@ -251,11 +251,11 @@ def main() -> None:
         errors = stepped_errors(runs, compliant_knee_model(solref), stop_at_impact=True)
         label = f"knees that open, a landing leg stopped at impact, solref {solref[0]} {solref[1]}"
         row(label, summarize(errors, runs))
+    residual.env.close()
     for frame_skip in (10, 20):
-        residual.env.close()
-        residual.env = gym.make(MUJOCO_ID, frame_skip=frame_skip)
-        residual.model = residual.env.unwrapped.physics.model
-        row(f"{frame_skip} substeps a step", summarize(residual.errors_in_units()[:, 0], runs))
+        substeps = TransitionResidual(runs, horizon=1, stride=1, frame_skip=frame_skip)
+        row(f"{frame_skip} substeps a step", summarize(substeps.errors_in_units()[:, 0], runs))
+        substeps.env.close()
 
 
 if __name__ == "__main__":

@@ -25,8 +25,7 @@ from comparison.trajectories import MUJOCO_ID
 
 
 def held_out_cost(runs: list, frame_skip: int) -> float:
-    residual = TransitionResidual(runs)
-    residual.env = gym.make(MUJOCO_ID, frame_skip=frame_skip)  # the model, at these substeps
+    residual = TransitionResidual(runs, frame_skip=frame_skip)
     return residual.cost(read_model_values(residual.model))
 
 
