@@ -53,8 +53,8 @@ class LegContacts:
         """One control step: ``sensordata`` (n, substeps, ...) as each substep began, and the
         tiles' pieces during it (n, tiles)."""
         _listen(
-            np.ascontiguousarray(sensordata), self._first, self._n_tiles, self._box2d,
-            np.ascontiguousarray(pieces), self.pieces, self.touching, self.spawn, self.flags,
+            sensordata, self._first, self._n_tiles, self._box2d,
+            pieces, self.pieces, self.touching, self.spawn, self.flags,
         )  # fmt: skip
 
     def get_state(self) -> tuple[np.ndarray, ...]:

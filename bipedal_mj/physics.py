@@ -39,7 +39,6 @@ N_GROUND_TILES = 14  # covers the window with a segment to spare at each end
 N_OBSTACLE_TILES = 8  # a 4-step stair run and a pit's two walls fit in the window
 CONTACT_FLAGS = ("box2d", "touching")
 _OBSTACLE_PIECE = 1 << 20  # offsets obstacle piece ids from ground piece ids
-_TIME = mujoco.mjtState.mjSTATE_TIME
 # What a snapshot holds: the simulation state that mj_step reads, and the model fields that
 # differ per walker.
 _STATE_FIELDS = ("time", "qpos", "qvel", "qacc_warmstart", "mocap_pos", "mocap_quat")
@@ -64,6 +63,7 @@ class StepEvents(NamedTuple):
 
     hull_contact: np.ndarray  # the hull touched the ground at some substep
     diverged: np.ndarray  # the simulation blew up and stopped; its state is meaningless
+    any_diverged: bool
 
 
 class BipedPhysics:
@@ -131,10 +131,9 @@ class BipedPhysics:
         self._legs = LegContacts(n, n_tiles, self.index.leg_tile_sensors, box2d_flags)
         self._tile_pieces = np.full((n, n_tiles), -1)  # piece on tile j now
         self._cells = np.full((n, 2), -1)  # the window's ends, in terrain steps
-        self._record = {
-            "sensordata": np.zeros((n, frame_skip, self.model.nsensordata)),
-            _TIME: np.zeros((n, frame_skip, 1)),
-        }
+        self._record = {"sensordata": np.zeros((n, frame_skip, self.model.nsensordata))}
+        self._all = np.arange(n)
+        self._moved, self._ends = np.empty(n, dtype=np.int64), np.empty((n, 2))
 
     # -- episodes ------------------------------------------------------------------------------
 
@@ -158,24 +157,26 @@ class BipedPhysics:
         # Box2D's motor: speed SPEED * sign(a) with torque up to MOTORS_TORQUE * |a|.
         _drive(actions, self._rotor_speeds, self._motor_torque_limits)
         self._place_tiles()
-        start_time = self._time.copy()
-        record = self.batch.rollout(self.frame_skip, record=("sensordata", _TIME), out=self._record)
-        sensors = record["sensordata"]
+        # A walker whose state went bad stops stepping, so its clock stops short of this.
+        expected = self._time + (self.frame_skip - 0.5) * self.model.opt.timestep
+        sensors = self.batch.rollout(self.frame_skip, record=("sensordata",), out=self._record)
+        sensors = sensors["sensordata"]
         self._legs.update(sensors, self._tile_pieces)
         hull_contact, diverged = np.empty(self.n, dtype=bool), np.empty(self.n, dtype=bool)
-        # A walker whose state went bad stops stepping, so its clock stops short.
-        expected = start_time + (self.frame_skip - 0.5) * self.model.opt.timestep
-        _events(sensors, self._hull_sensor, record[_TIME], expected, hull_contact, diverged)
-        return StepEvents(hull_contact, diverged)
+        n_diverged = _events(
+            sensors, self._hull_sensor, self._time, expected, hull_contact, diverged
+        )
+        return StepEvents(hull_contact, diverged, n_diverged > 0)
 
     def _place_tiles(self, ids: np.ndarray | None = None) -> None:
         """Slide the windows of walkers ``ids`` (all when None) to where their hulls are."""
-        rows = np.arange(self.n) if ids is None else ids
-        moved, ends = np.empty(len(rows), dtype=np.int64), np.empty((len(rows), 2))
+        rows = self._all if ids is None else ids
+        moved, ends = self._moved, self._ends
         # Every piece starts and ends on a multiple of TERRAIN_STEP, so the window's pieces
         # change only when one of its ends crosses into another step.
         count = _windows_that_moved(self.qpos, rows, self.hull_origin[0], self._cells, moved, ends)
-        for i, (lo, hi) in zip(moved[:count], ends[:count], strict=True):
+        for k in range(count):
+            i, (lo, hi) = moved[k], ends[k]
             self._ground[i].update(lo, hi)
             self._obstacles[i].update(lo, hi)
             self._tile_pieces[i] = np.concatenate(
@@ -317,9 +318,11 @@ def _windows_that_moved(qpos, rows, origin_x, cells, moved, ends):  # pragma: no
 
 @numba.njit(cache=True)
 def _events(sensors, hull_sensor, times, expected, hull_contact, diverged):  # pragma: no cover
-    """Whether each walker's hull touched the ground at a substep, and whether it stopped short."""
+    """Whether each walker's hull touched the ground at a substep, and whether its clock
+    (``times`` after the step) stopped short; returns how many did."""
     for i in range(sensors.shape[0]):
         hull_contact[i] = False
         for k in range(sensors.shape[1]):
             hull_contact[i] |= sensors[i, k, hull_sensor] > 0
-        diverged[i] = times[i, -1, 0] < expected[i]
+        diverged[i] = times[i] < expected[i]
+    return diverged.sum()

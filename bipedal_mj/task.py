@@ -92,10 +92,12 @@ class BipedTask:
             events.hull_contact, self._prev_x, self._prev_angle,
             readings, self.lidar, obs, terms, reward, fallen, terminated,
         )  # fmt: skip
-        info: dict[str, Any] = {"x_position": readings[:, 0], "x_velocity": readings[:, 4]}
-        info.update(fallen=fallen, diverged=events.diverged)
-        info.update({key: terms[:, k] for k, key in enumerate(REWARD_TERMS)})
-        if events.diverged.any():
+        info: dict[str, Any] = {
+            "x_position": readings[:, 0], "x_velocity": readings[:, 4],
+            "fallen": fallen, "diverged": events.diverged,
+            **dict(zip(REWARD_TERMS, terms.T, strict=True)),
+        }  # fmt: skip
+        if events.any_diverged:
             # The state is meaningless; end there rather than hand NaN or a teleport on.
             bad = events.diverged
             obs[bad] = self.last_obs[bad]
@@ -140,9 +142,21 @@ def check_actions(actions: Any, shape: tuple[int, ...]) -> np.ndarray:
         raise ValueError(f"action must be numbers of shape {shape}, got {actions!r}") from err
     if a.shape != shape:
         raise ValueError(f"action must have shape {shape}, got shape {a.shape}")
-    if not np.isfinite(a).all():  # checked before anything is stepped
+    clipped = np.empty(shape)
+    if not _clip_if_finite(a.reshape(-1), clipped.reshape(-1)):  # before anything is stepped
         raise ValueError(f"action must be finite, got {a.tolist()}")
-    return a.clip(-1.0, 1.0)
+    return clipped
+
+
+@numba.njit(cache=True)
+def _clip_if_finite(a, out):  # pragma: no cover (compiled)
+    """``out`` = ``a`` clipped to [-1, 1], or False if some value is NaN or infinite (in one
+    compiled pass: numpy's isfinite and clip took 2 us of a single env's step)."""
+    for i in range(len(a)):
+        if not np.isfinite(a[i]):
+            return False
+        out[i] = min(max(a[i], -1.0), 1.0)
+    return True
 
 
 def _inlined_sources_digest() -> int:

@@ -148,7 +148,7 @@ def test_motor_window_and_event_kernels_equal_the_numpy_statements():
     sensors = np.zeros((3, 5, 4))
     sensors[1, 3, 2] = 1.0  # walker 1's hull (sensor 2) touched at substep 3
     sensors[2, 0, 1] = 1.0  # another sensor of walker 2
-    times = np.array([[[0.02]], [[0.02]], [[0.012]]]).repeat(5, axis=1)
+    times = np.array([0.02, 0.02, 0.012])  # the clocks after the step
     hull, diverged = np.empty(3, bool), np.empty(3, bool)
     _events(sensors, 2, times, np.full(3, 0.018), hull, diverged)
     assert hull.tolist() == [False, True, False] and diverged.tolist() == [False, False, True]
