@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from typing import Any
 
 import gymnasium as gym
@@ -96,6 +97,8 @@ class PlanarBipedEnv(gym.Env):
     | ``frame_skip`` | ``4`` | MuJoCo steps per control step (50 control steps a second; v0: 5) |
     | ``contact_flag`` | ``"box2d"`` | ``"box2d"``: Box2D's listener (on within a landing's step, |
     |  |  | off when any contact ends); ``"touching"``: touched at the step's start |
+    | ``xml_file`` | ``None`` | the walker's MJCF instead of ``envs/planar_biped.xml``: a copy |
+    |  |  | with changes, keeping its names (results on it are of no registered id) |
     | ``width``, ``height`` | ``600``, ``400`` | frame size of ``rgb_array`` |
     | ``draw_lidar`` | ``True`` | draw the lidar rays in frames |
 
@@ -133,6 +136,7 @@ class PlanarBipedEnv(gym.Env):
         terrain_roughness: float = 1.0,
         frame_skip: int = FRAME_SKIP,
         contact_flag: str = "box2d",
+        xml_file: str | os.PathLike | None = None,
         width: int = 600,
         height: int = 400,
         draw_lidar: bool = True,
@@ -148,7 +152,7 @@ class PlanarBipedEnv(gym.Env):
         self.options = TaskOptions.pick(locals())
         self.render_mode = render_mode
         self.hardcore = hardcore
-        self.physics = BipedPhysics(1, frame_skip, hardcore, contact_flag)
+        self.physics = BipedPhysics(1, frame_skip, hardcore, contact_flag, xml_file=xml_file)
         self.task = BipedTask(self.physics, self.options.weights, hardcore, terrain_roughness)
         self.action_space = action_space()
         self.observation_space = observation_space()

@@ -62,9 +62,19 @@ class ModelIndex:
 def build_model(
     n_ground_tiles: int, n_obstacle_tiles: int, path: Path | None = None
 ) -> tuple[mujoco.MjModel, ModelIndex]:
-    """Compile the walker with ``n_ground_tiles`` ground and ``n_obstacle_tiles`` obstacle tiles."""
-    spec = mujoco.MjSpec.from_file(str(path or model_path()))
+    """Compile the walker with ``n_ground_tiles`` ground and ``n_obstacle_tiles`` obstacle tiles.
+
+    ``path`` (default ``model_path()``) must keep ``planar_biped.xml``'s names; ValueError
+    otherwise, naming what is missing or MuJoCo's complaint.
+    """
+    path = path or model_path()
+    try:
+        spec = mujoco.MjSpec.from_file(str(path))
+    except ValueError as err:
+        raise ValueError(f"cannot load the walker's model {path}: {err}") from err
     terrain_class = spec.find_default("terrain")
+    if terrain_class is None:
+        raise ValueError(f'the walker\'s model {path} has no <default class="terrain">')
     tile_size = [TILE_PARKED_HALF_LENGTH, TILE_HALF_DEPTH, TILE_HALF_THICKNESS]
     tiles = [f"ground_tile_{i}" for i in range(n_ground_tiles)]
     tiles += [f"obstacle_tile_{i}" for i in range(n_obstacle_tiles)]
@@ -82,10 +92,17 @@ def build_model(
                 reftype=mujoco.mjtObj.mjOBJ_GEOM, refname=name,
                 intprm=[1, 0, 1],  # data="found", reduce none, num=1
             )  # fmt: skip
-    model = spec.compile()
+    try:
+        model = spec.compile()
+    except ValueError as err:  # e.g. a sensor's leg geom is not there
+        raise ValueError(f"cannot compile the walker's model {path}: {err}") from err
 
     def obj_id(obj: mujoco.mjtObj, name: str) -> int:
-        return mujoco.mj_name2id(model, obj, name)
+        found = mujoco.mj_name2id(model, obj, name)
+        if found < 0:
+            kind = obj.name.removeprefix("mjOBJ_").lower()
+            raise ValueError(f"the walker's model {path} has no {kind} named {name!r}")
+        return found
 
     def sensor_adr(name: str) -> int:
         return int(model.sensor_adr[obj_id(mujoco.mjtObj.mjOBJ_SENSOR, name)])

@@ -8,8 +8,10 @@ argument and what it may be, and no half-made env is left behind.
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass, fields
 from numbers import Integral, Real
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -41,6 +43,7 @@ class TaskOptions:
     terrain_roughness: float = 1.0
     frame_skip: int = FRAME_SKIP
     contact_flag: str = "box2d"
+    xml_file: str | os.PathLike | None = None
 
     def __post_init__(self) -> None:
         check_bool("hardcore", self.hardcore)
@@ -53,6 +56,8 @@ class TaskOptions:
             raise ValueError(
                 f"contact_flag must be one of {CONTACT_FLAGS}, got {self.contact_flag!r}"
             )
+        if self.xml_file is not None:
+            check_file("xml_file", self.xml_file)
 
     @classmethod
     def pick(cls, arguments: dict[str, Any]) -> TaskOptions:
@@ -89,6 +94,11 @@ def check_number(name: str, value: Any, low: float | None = None) -> None:
 def check_int(name: str, value: Any, low: int) -> None:
     if isinstance(value, bool) or not isinstance(value, Integral) or value < low:
         raise ValueError(f"{name} must be an integer >= {low}, got {value!r}")
+
+
+def check_file(name: str, value: Any) -> None:
+    if not isinstance(value, str | os.PathLike) or not Path(value).is_file():
+        raise ValueError(f"{name} must be the path of an existing file, got {value!r}")
 
 
 def check_push(push: Any) -> float | None:

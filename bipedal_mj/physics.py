@@ -9,7 +9,9 @@ model when it is made: change a model field afterwards through ``batch.expand(na
 
 from __future__ import annotations
 
+import os
 from collections.abc import Sequence
+from pathlib import Path
 from typing import NamedTuple
 
 import mujoco
@@ -80,6 +82,7 @@ class BipedPhysics:
             segments can read 0). ``"touching"`` reads whether the leg touched the ground when
             the step began.
         nthread: threads stepping the walkers (0: all cores).
+        xml_file: the walker's MJCF (None: ``envs/planar_biped.xml``).
     """
 
     def __init__(
@@ -89,6 +92,7 @@ class BipedPhysics:
         hardcore: bool = False,
         contact_flag: str = "box2d",
         nthread: int = 1,
+        xml_file: str | os.PathLike | None = None,
     ) -> None:
         if n < 1:
             raise ValueError(f"the number of walkers must be >= 1, got {n}")
@@ -97,7 +101,9 @@ class BipedPhysics:
         if contact_flag not in CONTACT_FLAGS:
             raise ValueError(f"contact_flag must be one of {CONTACT_FLAGS}, got {contact_flag!r}")
         self.n, self.frame_skip, self.contact_flag = n, frame_skip, contact_flag
-        self.model, self.index = build_model(N_GROUND_TILES, N_OBSTACLE_TILES if hardcore else 0)
+        n_obstacle_tiles = N_OBSTACLE_TILES if hardcore else 0
+        path = None if xml_file is None else Path(xml_file)
+        self.model, self.index = build_model(N_GROUND_TILES, n_obstacle_tiles, path)
         self.model.opt.timestep = 1.0 / (FPS * frame_skip)
         self.batch = Batch(self.model, nsim=n, nthread=nthread)
         b = self.batch

@@ -11,6 +11,7 @@ old one are in ``info["final_obs"]`` and ``info["final_info"]`` (with ``_final_o
 
 from __future__ import annotations
 
+import os
 from collections.abc import Callable
 from typing import Any
 
@@ -53,6 +54,7 @@ class PlanarBipedVectorEnv(VectorEnv):
         terrain_roughness: float = 1.0,
         frame_skip: int = FRAME_SKIP,
         contact_flag: str = "box2d",
+        xml_file: str | os.PathLike | None = None,
         nthread: int = 1,
     ) -> None:
         if render_mode is not None:
@@ -69,7 +71,9 @@ class PlanarBipedVectorEnv(VectorEnv):
         self.max_episode_steps = max_episode_steps
         self.render_mode = None
         self.hardcore = hardcore
-        self.physics = BipedPhysics(num_envs, frame_skip, hardcore, contact_flag, nthread)
+        self.physics = BipedPhysics(
+            num_envs, frame_skip, hardcore, contact_flag, nthread, xml_file=xml_file
+        )
         self.task = BipedTask(self.physics, self.options.weights, hardcore, terrain_roughness)
         self.single_observation_space = observation_space()
         self.single_action_space = action_space()

@@ -1,11 +1,14 @@
 """Bad input to every public entry point: a ValueError (or one CLI line) naming what was wrong,
 and nothing half-made. Also the terrain capture and replay that reset's options allow."""
 
+import re
+
 import gymnasium as gym
 import numpy as np
 import pytest
 
 from agents.cli import main as agents_main
+from bipedal_mj.model import model_path
 from bipedal_mj.terrain import load_terrain
 
 BAD_KEYWORDS = [
@@ -19,6 +22,8 @@ BAD_KEYWORDS = [
     ("frame_skip", 0, "frame_skip must be an integer >= 1"),
     ("frame_skip", 2.5, "frame_skip must be an integer >= 1"),
     ("contact_flag", "sometimes", "contact_flag must be one of"),
+    ("xml_file", "/no/such/planar_biped.xml", "xml_file must be the path of an existing file"),
+    ("xml_file", 3, "xml_file must be the path of an existing file"),
 ]
 
 
@@ -79,6 +84,44 @@ def test_reset_rejects_bad_options_and_keeps_the_episode(options, message):
     after = env.unwrapped.task.get_state()
     np.testing.assert_array_equal(after["obs"][0], before["obs"][0])
     env.step(np.zeros(4))  # the episode goes on
+
+
+@pytest.mark.parametrize(
+    ("edit", "message"),
+    [
+        (lambda xml: xml[:200], "cannot load the walker's model"),
+        (lambda xml: xml.replace('name="lower_leg_2"', 'name="shin_2"'), "'lower_leg_2'"),
+        (lambda xml: xml.replace('class="terrain"', 'class="ground"'), 'class="terrain"'),
+        (lambda xml: xml.replace('name="motor_knee_2"', 'name="knee_motor"'), "'motor_knee_2'"),
+    ],
+)
+def test_an_xml_file_without_the_walkers_names_is_refused_with_what_is_missing(
+    tmp_path, edit, message
+):
+    path = tmp_path / "walker.xml"
+    path.write_text(edit(model_path().read_text()))
+    with pytest.raises(ValueError, match=re.escape(message)):
+        gym.make("PlanarBiped-v1", xml_file=path)
+    with pytest.raises(ValueError, match=re.escape(message)):
+        gym.make_vec("PlanarBiped-v1", num_envs=2, xml_file=str(path))
+
+
+def test_xml_file_steps_the_given_model(tmp_path):
+    """A copy of the model steps exactly as the default; a changed copy steps differently."""
+    copy, changed = tmp_path / "copy.xml", tmp_path / "changed.xml"
+    xml = model_path().read_text()
+    copy.write_text(xml)
+    changed.write_text(xml.replace('friction="0.707"', 'friction="0.2"'))
+
+    def walk(**kwargs) -> np.ndarray:
+        env = gym.make("PlanarBiped-v1", **kwargs)
+        env.reset(seed=4)
+        rng = np.random.default_rng(0)
+        return np.array([env.step(rng.uniform(-1, 1, 4))[0] for _ in range(60)])
+
+    default = walk()
+    assert np.array_equal(walk(xml_file=copy), default)
+    assert not np.allclose(walk(xml_file=changed), default)
 
 
 def test_a_terrain_with_obstacles_needs_hardcore():
