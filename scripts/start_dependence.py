@@ -7,7 +7,9 @@ the action. This script tries the simplest separable table: Box2D's state after 
 at zero action for the episode's own push, plus the action's effect measured at a reference
 seed (seed 0). It compares that with Box2D's true state after the first step, on held-out seeds
 with uniform random first actions. Box2D runs in a fresh env per sample (its outcome depends on
-what its world simulated before).
+what its world simulated before). Last, it sweeps one joint's first action finely at seed 0:
+the state after the first step is not even continuous in the action, so no table, however
+dense, can give it near such a jump.
 
     python scripts/start_dependence.py [--seeds 400 420]
 """
@@ -59,6 +61,16 @@ def main() -> None:
         print(
             f"| {name} | {errors[:, i].max():.4f} | {errors[:, n + i].max():.3f} | "
             f"{spreads[:, n + i].mean():.3f} |"
+        )
+    for joint, (lo, hi) in ((0, (-0.46, -0.38)), (1, (0.19, 0.27))):
+        sweep = np.linspace(lo, hi, 161)  # steps of 0.0005
+        angles = [first_step(0, a * np.eye(4)[joint])[3 + joint] for a in sweep]
+        jump = np.abs(np.diff(angles))
+        k = int(jump.argmax())
+        print(
+            f"seed 0, {QUANTITIES[3 + joint]} action alone over [{lo}, {hi}] in steps of 0.0005: "
+            f"its angle after the first step jumps by {jump[k]:.3f} rad between a = "
+            f"{sweep[k]:.4f} and {sweep[k + 1]:.4f} ({angles[0]:+.3f} -> {angles[-1]:+.3f} overall)"
         )
 
 
