@@ -98,7 +98,8 @@ class PlanarBipedEnv(gym.Env):
     | ``contact_flag`` | ``"box2d"`` | ``"box2d"``: Box2D's listener (on within a landing's step, |
     |  |  | off when any contact ends); ``"touching"``: touched at the step's start |
     | ``xml_file`` | ``None`` | the walker's MJCF instead of ``envs/planar_biped.xml``: a copy |
-    |  |  | with changes, keeping its names (results on it are of no registered id) |
+    |  |  | with changes that keeps its names and layout; it starts in the start state |
+    |  |  | tabulated for the shipped file; results on it are of no registered id |
     | ``width``, ``height`` | ``600``, ``400`` | frame size of ``rgb_array`` |
     | ``draw_lidar`` | ``True`` | draw the lidar rays in frames |
 

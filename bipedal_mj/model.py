@@ -20,6 +20,8 @@ MODEL_FILE = "planar_biped.xml"
 TILE_HALF_DEPTH = 1.0  # y half-size of a tile: wider than the walker, which sits near y = 0
 TILE_HALF_THICKNESS = 0.3  # below the surface; thick enough that no foot passes through
 TILE_PARKED_HALF_LENGTH = 0.25  # until placed; the physics sizes each tile as it places it
+# The walker's degrees of freedom, which begin qpos and qvel (the motors' rotors follow).
+WALKER_JOINTS = ("root_x", "root_z", "root_pitch", "hip_1", "knee_1", "hip_2", "knee_2")
 
 
 def model_path() -> Path:
@@ -64,8 +66,9 @@ def build_model(
 ) -> tuple[mujoco.MjModel, ModelIndex]:
     """Compile the walker with ``n_ground_tiles`` ground and ``n_obstacle_tiles`` obstacle tiles.
 
-    ``path`` (default ``model_path()``) must keep ``planar_biped.xml``'s names; ValueError
-    otherwise, naming what is missing or MuJoCo's complaint.
+    ``path`` (default ``model_path()``) must keep ``planar_biped.xml``'s names and the layout the
+    physics reads (``WALKER_JOINTS`` first in qpos and qvel; the motors in action order); a
+    ValueError otherwise says what is missing or out of place, or gives MuJoCo's complaint.
     """
     path = path or model_path()
     try:
@@ -125,11 +128,25 @@ def build_model(
     # Added one after another, so they read as one slice (a view) rather than a gather.
     assert not adrs or np.array_equal(np.diff(adrs), np.ones(len(adrs) - 1))
     leg_sensors = slice(adrs[0], adrs[-1] + 1) if adrs else slice(0, 0)
+    # The physics reads the walker as the first entries of qpos and qvel, and the motors through
+    # slices (views), so a model file must keep this layout.
+    walker = [obj_id(mujoco.mjtObj.mjOBJ_JOINT, j) for j in WALKER_JOINTS]
+    if list(model.jnt_qposadr[walker]) != list(range(len(walker))) or list(
+        model.jnt_dofadr[walker]
+    ) != list(range(len(walker))):
+        raise ValueError(
+            f"the walker's model {path} must begin qpos and qvel with the joints "
+            f"{', '.join(WALKER_JOINTS)}, in that order"
+        )
     motors = ("hip_1", "knee_1", "hip_2", "knee_2")
     rotors = [model.jnt_dofadr[obj_id(mujoco.mjtObj.mjOBJ_JOINT, f"rotor_{m}")] for m in motors]
     tendons = [obj_id(mujoco.mjtObj.mjOBJ_TENDON, f"motor_{m}") for m in motors]
-    # Read and written through slices (views), so each must be contiguous.
-    assert (np.diff(rotors) == 1).all() and (np.diff(tendons) == 1).all()
+    if not ((np.diff(rotors) == 1).all() and (np.diff(tendons) == 1).all()):
+        raise ValueError(
+            f"the walker's model {path} must declare the rotor joints and the motor tendons "
+            "one after another, in the order hip 1, knee 1, hip 2, knee 2"
+        )
+    obj_id(mujoco.mjtObj.mjOBJ_CAMERA, "side")  # the renderer scrolls it along
     index = ModelIndex(
         hull_body=obj_id(mujoco.mjtObj.mjOBJ_BODY, "hull"),
         ground_tiles=block(tiles[:n_ground_tiles]),

@@ -22,7 +22,7 @@ from mujoco.batch import Batch
 from bipedal_mj.constants import FPS, MOTORS_TORQUE, SPEED_HIP, SPEED_KNEE, TERRAIN_STEP
 from bipedal_mj.contacts import LegContacts
 from bipedal_mj.lidar import Lidar
-from bipedal_mj.model import build_model
+from bipedal_mj.model import WALKER_JOINTS, build_model
 from bipedal_mj.start_state import load_start_state
 from bipedal_mj.terrain import Terrain
 from bipedal_mj.tiles import TileWindow, ground_pieces, obstacle_pieces
@@ -31,7 +31,7 @@ from bipedal_mj.tiles import TileWindow, ground_pieces, obstacle_pieces
 MOTOR_SPEEDS = np.array([SPEED_HIP, SPEED_KNEE, SPEED_HIP, SPEED_KNEE])
 # MuJoCo steps per control step: PlanarBiped-v1's (v0 took 5; the env ids' version history).
 FRAME_SKIP = 4
-WALKER_DOFS = 7  # hull x, z, pitch, hip 1, knee 1, hip 2, knee 2; the motors' rotors follow
+WALKER_DOFS = len(WALKER_JOINTS)  # hull x, z, pitch, hip 1, knee 1, hip 2, knee 2
 # The window of terrain placed around the hull origin: what a foot or the hull can touch. The
 # feet reach 2.3 from the hips, a fallen hull 1.2 from its origin. (The lidar needs no tiles.)
 WINDOW_BEHIND = 2.6
@@ -165,8 +165,8 @@ class BipedPhysics:
         self._place_tiles()
         # A walker whose state went bad stops stepping, so its clock stops short of this.
         expected = self._time + (self.frame_skip - 0.5) * self.model.opt.timestep
-        sensors = self.batch.rollout(self.frame_skip, record=("sensordata",), out=self._record)
-        sensors = sensors["sensordata"]
+        record = self.batch.rollout(self.frame_skip, record=("sensordata",), out=self._record)
+        sensors = record["sensordata"]
         self._legs.update(sensors, self._tile_pieces)
         hull_contact, diverged = np.empty(self.n, dtype=bool), np.empty(self.n, dtype=bool)
         n_diverged = _events(
@@ -182,7 +182,8 @@ class BipedPhysics:
         # change only when one of its ends crosses into another step.
         count = _windows_that_moved(self.qpos, rows, self.hull_origin[0], self._cells, moved, ends)
         for k in range(count):
-            i, (lo, hi) = moved[k], ends[k]
+            i = moved[k]
+            lo, hi = ends[k]
             self._ground[i].update(lo, hi)
             self._obstacles[i].update(lo, hi)
             self._tile_pieces[i] = np.concatenate(
@@ -246,14 +247,14 @@ class BipedPhysics:
 
     def readings(self, ids=None) -> Readings:
         """The walkers' (all, or ``ids``) state now, in Box2D's frames and signs; copies."""
-        rows = np.arange(self.n) if ids is None else np.asarray(ids, dtype=np.int64)
+        rows = self._all if ids is None else np.asarray(ids, dtype=np.int64)
         out = np.empty((len(rows), N_READINGS))
         _read(self.qpos, self.qvel, rows, self.hull_origin, self.hull_com, out)
         return Readings(*out[:, :6].T, joint_angles=out[:, 6:10], joint_speeds=out[:, 10:])
 
     def lidar(self, ids=None) -> np.ndarray:
         """The 10 lidar fractions from each hull's origin, (len(ids), 10)."""
-        rows = np.arange(self.n) if ids is None else np.asarray(ids)
+        rows = self._all if ids is None else np.asarray(ids)
         x = self.qpos[rows, 0] + self.hull_origin[0]
         y = self.qpos[rows, 1] + self.hull_origin[1]
         return self._lidar.cast(x, y, rows)
@@ -325,7 +326,7 @@ def _windows_that_moved(qpos, rows, origin_x, cells, moved, ends):  # pragma: no
 @numba.njit(cache=True)
 def _events(sensors, hull_sensor, times, expected, hull_contact, diverged):  # pragma: no cover
     """Whether each walker's hull touched the ground at a substep, and whether its clock
-    (``times`` after the step) stopped short; returns how many did."""
+    (``times`` after the step) stopped short; returns how many diverged."""
     for i in range(sensors.shape[0]):
         hull_contact[i] = False
         for k in range(sensors.shape[1]):

@@ -277,12 +277,17 @@ class TransitionResidual:
     From every ``stride``-th state of each run, PlanarBiped-v1 starts in Box2D's state and plays
     Box2D's next ``horizon`` actions; the residual is the scaled difference of the two walkers'
     states after each of those steps (``STATE_SCALES``). ``env_kwargs`` go to its
-    ``gymnasium.make`` (``frame_skip=5``, say, for another substep count).
+    ``gymnasium.make`` (``frame_skip=5``, say, for another substep count); not ``xml_file``, as
+    the knobs are found by their ids in ``planar_biped.xml``.
     """
 
     def __init__(
         self, runs: list[Box2DRun], horizon: int = 3, stride: int = 4, **env_kwargs: Any
     ) -> None:
+        if "xml_file" in env_kwargs:
+            raise ValueError(
+                "the knobs are read and written by planar_biped.xml's ids: no xml_file"
+            )
         hardcore = {run.hardcore for run in runs}
         assert len(hardcore) <= 1, "runs on normal and hardcore courses need a residual each"
         hardcore_courses = hardcore.pop() if hardcore else False

@@ -32,7 +32,8 @@ def load_run(run: Path) -> tuple[str, np.ndarray, np.ndarray]:
 
 
 def binned(steps: np.ndarray, returns: np.ndarray, edges: np.ndarray) -> np.ndarray:
-    """Mean return of the episodes ending in each bin (NaN where none did)."""
+    """Mean return of the episodes ending in each bin (NaN where none did: such a seed is left
+    out of that bin's mean and range)."""
     which = np.digitize(steps, edges) - 1
     return np.array([returns[which == b].mean() if (which == b).any() else np.nan
                      for b in range(len(edges) - 1)])  # fmt: skip
@@ -45,8 +46,12 @@ def main() -> None:
     parser.add_argument("--out", type=Path, help="PNG of the curves")
     args = parser.parse_args()
     runs = [load_run(run) for run in args.runs]
+    if any(len(steps) == 0 for _, steps, _ in runs):
+        raise SystemExit("a run has no episodes")
     last = min(steps[-1] for _, steps, _ in runs)  # bins every run reaches
     edges = np.arange(0, last + 1, args.bin)
+    if len(edges) < 2:
+        raise SystemExit(f"the shortest run ({last:.0f} steps) is shorter than one bin")
     curves: dict[str, list[np.ndarray]] = {}
     for env_id, steps, returns in runs:
         curves.setdefault(env_id, []).append(binned(steps, returns, edges))
@@ -54,15 +59,15 @@ def main() -> None:
         raise SystemExit(f"need runs of exactly two env ids, got {sorted(curves)}")
     (a, runs_a), (b, runs_b) = curves.items()
     seeds = {env: np.array(c) for env, c in curves.items()}
-    mean = {env: s.mean(axis=0) for env, s in seeds.items()}
-    low = {env: s.min(axis=0) for env, s in seeds.items()}
-    high = {env: s.max(axis=0) for env, s in seeds.items()}
+    mean = {env: np.nanmean(s, axis=0) for env, s in seeds.items()}
+    low = {env: np.nanmin(s, axis=0) for env, s in seeds.items()}
+    high = {env: np.nanmax(s, axis=0) for env, s in seeds.items()}
 
     def within(env: str, other: str) -> np.ndarray:
         return (low[other] <= mean[env]) & (mean[env] <= high[other])
 
     print(f"training return per {args.bin:,} env steps: mean of seeds [lowest, highest seed]")
-    print(f"| env steps (M) | {a} ({len(runs_a)} seeds) | {b} ({len(runs_b)} seeds) | "
+    print(f"| bin's end, env steps (M) | {a} ({len(runs_a)} seeds) | {b} ({len(runs_b)} seeds) | "
           f"{a} within {b}'s | {b} within {a}'s |")  # fmt: skip
     print("|---|---|---|---|---|")
     a_in_b, b_in_a = within(a, b), within(b, a)

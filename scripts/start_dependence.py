@@ -7,9 +7,11 @@ the action. This script tries the simplest separable table: Box2D's state after 
 at zero action for the episode's own push, plus the action's effect measured at a reference
 seed (seed 0). It compares that with Box2D's true state after the first step, on held-out seeds
 with uniform random first actions. Box2D runs in a fresh env per sample (its outcome depends on
-what its world simulated before). Last, it sweeps one joint's first action finely at seed 0:
-the state after the first step is not even continuous in the action, so no table, however
-dense, can give it near such a jump.
+what its world simulated before). Then, at seed 0: one joint's first action swept finely (the
+state after the first step is not even continuous in the action, so no table, however dense,
+can give it near such a jump); where knee 1's jump sits for other hip-2 actions; and how the
+settling goes on over the first steps. Last, how well a push table (seeds 0-399) gives Box2D's
+reset observation itself on seeds 400-499.
 
     python scripts/start_dependence.py [--seeds 400 420]
 """
@@ -20,20 +22,53 @@ import argparse
 
 import gymnasium as gym
 import numpy as np
+from gymnasium.utils import seeding
 
+from bipedal_mj.constants import INITIAL_RANDOM
+from bipedal_mj.terrain import generate_terrain
 from comparison.trajectories import box2d_state
 
 QUANTITIES = ("x", "z", "pitch", "hip 1", "knee 1", "hip 2", "knee 2")
 
 
-def first_step(seed: int, action: np.ndarray) -> np.ndarray:
-    """Box2D's (qpos, qvel) after ``reset(seed)`` and one ``step(action)``, in a fresh env."""
+def first_step(seed: int, action: np.ndarray, steps: int = 1) -> np.ndarray:
+    """Box2D's (qpos, qvel) after ``reset(seed)`` and ``steps`` steps of ``action``, in a fresh
+    env."""
     env = gym.make("BipedalWalker-v3").unwrapped
     env.reset(seed=seed)
-    env.step(action.astype(np.float32))
+    for _ in range(steps):
+        env.step(action.astype(np.float32))
     qpos, qvel = box2d_state(env)
     env.close()
     return np.concatenate([qpos, qvel])
+
+
+def knee_1_jump(hip_2: float, lo: float = 0.0, hi: float = 0.5) -> float:
+    """The knee-1 action at which knee 1 first ends the first step above -0.3 rad (bisected),
+    with hip 2's action ``hip_2`` and the others 0, at seed 0."""
+
+    def jumped(a: float) -> bool:
+        return first_step(0, np.array([0.0, a, hip_2, 0.0]))[4] > -0.3
+
+    assert not jumped(lo) and jumped(hi)
+    for _ in range(20):
+        mid = (lo + hi) / 2
+        lo, hi = (lo, mid) if jumped(mid) else (mid, hi)
+    return hi
+
+
+def reset_observations(seeds: range) -> tuple[np.ndarray, np.ndarray]:
+    """Box2D's pushes and reset observations' first 14 values (the lidar is cast from the hull),
+    each seed in a fresh env."""
+    pushes, observations = [], []
+    for seed in seeds:
+        env = gym.make("BipedalWalker-v3").unwrapped
+        observations.append(env.reset(seed=seed)[0][:14])
+        env.close()
+        rng, _ = seeding.np_random(seed)
+        generate_terrain(rng)  # the same draws as Box2D's reset, so the next one is its push
+        pushes.append(rng.uniform(-INITIAL_RANDOM, INITIAL_RANDOM))
+    return np.array(pushes), np.array(observations)
 
 
 def main() -> None:
@@ -72,6 +107,18 @@ def main() -> None:
             f"its angle after the first step jumps by {jump[k]:.3f} rad between a = "
             f"{sweep[k]:.4f} and {sweep[k + 1]:.4f} ({angles[0]:+.3f} -> {angles[-1]:+.3f} overall)"
         )
+    for hip_2 in (0.0, 0.5, 1.0, -0.5, -1.0):
+        print(f"hip-2 action {hip_2:+.1f}: knee 1 jumps above -0.3 rad at a knee-1 action of "
+              f"{knee_1_jump(hip_2):.4f}")  # fmt: skip
+    kick = np.array([0.0, 1.0, 0.0, 0.0])
+    knee = [first_step(0, kick, steps)[4] for steps in range(1, 5)]
+    print(f"a = {kick.tolist()}: knee 1 after steps 1-4: {np.round(knee, 3).tolist()}")
+    fit_push, fit_obs = reset_observations(range(400))
+    push, obs = reset_observations(range(400, 500))
+    order = np.argsort(fit_push)
+    table = np.array([np.interp(push, fit_push[order], col[order]) for col in fit_obs.T]).T
+    print(f"Box2D's reset observation (first 14 values) from a push table of seeds 0-399, on "
+          f"seeds 400-499: worst error {np.abs(table - obs).max():.1e}")  # fmt: skip
 
 
 if __name__ == "__main__":

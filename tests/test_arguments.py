@@ -86,6 +86,13 @@ def test_reset_rejects_bad_options_and_keeps_the_episode(options, message):
     env.step(np.zeros(4))  # the episode goes on
 
 
+# A body with a joint of its own ahead of the walker's, which would shift the walker in qpos.
+EXTRA_BODY = (
+    '<body name="extra" pos="0 0 -20"><joint name="extra" type="slide" axis="1 0 0"/>'
+    '<inertial pos="0 0 0" mass="1" diaginertia="1 1 1"/></body>'
+)
+
+
 @pytest.mark.parametrize(
     ("edit", "message"),
     [
@@ -93,6 +100,11 @@ def test_reset_rejects_bad_options_and_keeps_the_episode(options, message):
         (lambda xml: xml.replace('name="lower_leg_2"', 'name="shin_2"'), "'lower_leg_2'"),
         (lambda xml: xml.replace('class="terrain"', 'class="ground"'), 'class="terrain"'),
         (lambda xml: xml.replace('name="motor_knee_2"', 'name="knee_motor"'), "'motor_knee_2'"),
+        (lambda xml: xml.replace('camera name="side"', 'camera name="front"'), "camera named"),
+        (
+            lambda xml: xml.replace('<body name="hull"', EXTRA_BODY + '<body name="hull"'),
+            "must begin qpos and qvel with the joints root_x",
+        ),  # fmt: skip
     ],
 )
 def test_an_xml_file_without_the_walkers_names_is_refused_with_what_is_missing(
@@ -114,14 +126,21 @@ def test_xml_file_steps_the_given_model(tmp_path):
     changed.write_text(xml.replace('friction="0.707"', 'friction="0.2"'))
 
     def walk(**kwargs) -> np.ndarray:
-        env = gym.make("PlanarBiped-v1", **kwargs)
+        env = gym.make("PlanarBipedHardcore-v1", **kwargs)
         env.reset(seed=4)
         rng = np.random.default_rng(0)
         return np.array([env.step(rng.uniform(-1, 1, 4))[0] for _ in range(60)])
 
-    default = walk()
-    assert np.array_equal(walk(xml_file=copy), default)
-    assert not np.allclose(walk(xml_file=changed), default)
+    def walk_vector(**kwargs) -> np.ndarray:
+        envs = gym.make_vec("PlanarBiped-v1", num_envs=3, **kwargs)
+        envs.reset(seed=4)
+        rng = np.random.default_rng(0)
+        return np.array([envs.step(rng.uniform(-1, 1, (3, 4)))[0] for _ in range(60)])
+
+    for run in (walk, walk_vector):
+        default = run()
+        assert np.array_equal(run(xml_file=copy), default)
+        assert not np.allclose(run(xml_file=changed), default)
 
 
 def test_a_terrain_with_obstacles_needs_hardcore():

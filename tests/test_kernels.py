@@ -150,7 +150,7 @@ def test_motor_window_and_event_kernels_equal_the_numpy_statements():
     sensors[2, 0, 1] = 1.0  # another sensor of walker 2
     times = np.array([0.02, 0.02, 0.012])  # the clocks after the step
     hull, diverged = np.empty(3, bool), np.empty(3, bool)
-    _events(sensors, 2, times, np.full(3, 0.018), hull, diverged)
+    assert _events(sensors, 2, times, np.full(3, 0.018), hull, diverged) == 1
     assert hull.tolist() == [False, True, False] and diverged.tolist() == [False, False, True]
 
 
