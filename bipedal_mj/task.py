@@ -14,12 +14,12 @@ import numba
 import numpy as np
 from gymnasium import spaces
 
-from bipedal_mj.constants import INITIAL_RANDOM, TERRAIN_END_X
+from bipedal_mj.constants import TERRAIN_END_X
 from bipedal_mj.lidar import cast_row
 from bipedal_mj.observation import OBS_SIZE, observe, observe_row
 from bipedal_mj.physics import N_READINGS, BipedPhysics, read_row
 from bipedal_mj.reward import REWARD_TERMS, RewardWeights, reward_row, weight_array
-from bipedal_mj.terrain import Terrain, generate_terrain
+from bipedal_mj.terrain import Terrain, draw_reset
 
 ACTION_SHAPE = (4,)  # hip 1, knee 1, hip 2, knee 2
 
@@ -65,10 +65,9 @@ class BipedTask:
         for k, (rng, push) in enumerate(zip(rngs, pushes, strict=True)):
             # Drawn even when a course is given, so the push that follows is the one this seed
             # draws: a course replayed with its seed replays its episode.
-            course = generate_terrain(rng, self.hardcore, self.terrain_roughness)
+            course, box2d_push = draw_reset(rng, self.hardcore, self.terrain_roughness)
             given = None if terrains is None else terrains[k]
             courses.append(course if given is None else given)
-            box2d_push = rng.uniform(-INITIAL_RANDOM, INITIAL_RANDOM)  # Box2D's next draw
             drawn.append(box2d_push if push is None else push)
         self.physics.reset(ids, courses, drawn)
         obs, readings = self._observe(ids)

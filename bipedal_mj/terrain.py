@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from bipedal_mj.constants import (
+    INITIAL_RANDOM,
     SCALE,
     TERRAIN_GRASS,
     TERRAIN_HEIGHT,
@@ -87,6 +88,15 @@ def terrain_from(value: Terrain | dict, what: str = "terrain") -> Terrain:
     if ((boxes[:, 2] <= boxes[:, 0]) | (boxes[:, 3] <= boxes[:, 1])).any():
         raise ValueError(f"{what}: every box must be (x_min, y_min, x_max, y_max) with min < max")
     return Terrain(grid, y.copy(), boxes.copy())
+
+
+def draw_reset(
+    np_random: np.random.Generator, hardcore: bool = False, roughness: float = 1.0
+) -> tuple[Terrain, float]:
+    """Box2D's reset's draws from ``np_random``, in its order: the course, then the horizontal
+    push on the hull."""
+    course = generate_terrain(np_random, hardcore, roughness)
+    return course, float(np_random.uniform(-INITIAL_RANDOM, INITIAL_RANDOM))
 
 
 def generate_terrain(

@@ -19,9 +19,8 @@ import gymnasium as gym
 import numpy as np
 from gymnasium.utils import seeding
 
-from bipedal_mj.constants import INITIAL_RANDOM
 from bipedal_mj.start_state import START_STATE_FILE
-from bipedal_mj.terrain import generate_terrain
+from bipedal_mj.terrain import draw_reset
 from comparison.trajectories import box2d_state
 
 
@@ -34,9 +33,7 @@ def main() -> None:
     for seed in range(args.seeds):
         env.reset(seed=seed)
         env.step(np.zeros(4))
-        rng, _ = seeding.np_random(seed)
-        generate_terrain(rng)  # same draws as Box2D's reset, so the next one is its push
-        pushes.append(rng.uniform(-INITIAL_RANDOM, INITIAL_RANDOM))
+        pushes.append(draw_reset(seeding.np_random(seed)[0])[1])
         qpos, qvel = box2d_state(env)
         states.append(np.concatenate([qpos, qvel]))
     order = np.argsort(pushes)

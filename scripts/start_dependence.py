@@ -24,8 +24,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium.utils import seeding
 
-from bipedal_mj.constants import INITIAL_RANDOM
-from bipedal_mj.terrain import generate_terrain
+from bipedal_mj.terrain import draw_reset
 from comparison.trajectories import box2d_state
 
 QUANTITIES = ("x", "z", "pitch", "hip 1", "knee 1", "hip 2", "knee 2")
@@ -65,9 +64,7 @@ def reset_observations(seeds: range) -> tuple[np.ndarray, np.ndarray]:
         env = gym.make("BipedalWalker-v3").unwrapped
         observations.append(env.reset(seed=seed)[0][:14])
         env.close()
-        rng, _ = seeding.np_random(seed)
-        generate_terrain(rng)  # the same draws as Box2D's reset, so the next one is its push
-        pushes.append(rng.uniform(-INITIAL_RANDOM, INITIAL_RANDOM))
+        pushes.append(draw_reset(seeding.np_random(seed)[0])[1])
     return np.array(pushes), np.array(observations)
 
 
