@@ -34,7 +34,7 @@ from bipedal_mj.model import build_model, model_path
 from bipedal_mj.physics import FRAME_SKIP, N_GROUND_TILES
 from bipedal_mj.registration import LATEST_ID
 from comparison.controllers import box2d_in_fresh_envs, run_episode
-from comparison.stats import two_proportion_z, welch_t
+from comparison.stats import compare_episodes
 
 LOWER_LEG = '<geom name="lower_leg_{k}" class="lower_leg" material="leg_{k}"/>'
 # The lower leg's box stays for looks; a capsule of Box2D's polygon radius (0.01) along its
@@ -141,18 +141,12 @@ def step_cost(path: Path, frame_skip: int, states: list[State]) -> tuple[float, 
 
 
 def versus_box2d(box2d: list, mujoco_eps: list) -> str:
-    def t(field: str) -> float:
-        return welch_t(
-            np.array([getattr(e, field) for e in box2d]),
-            np.array([getattr(e, field) for e in mujoco_eps]),
-        )
-
-    falls_m, falls_b = sum(e.fallen for e in mujoco_eps), sum(e.fallen for e in box2d)
-    z = two_proportion_z(falls_b, len(box2d), falls_m, len(mujoco_eps))
-    rate, speed = falls_m / len(mujoco_eps), np.mean([e.speed for e in mujoco_eps])
+    c = {comparison.what: comparison for comparison in compare_episodes(box2d, mujoco_eps)}
+    falls, speed = c["fall rate"], c["speed (m/s)"]
     return (
-        f"return t {t('ret'):+.2f}, distance t {t('distance'):+.2f}, "
-        f"falls {rate:.2f} z {z:+.2f}, speed {speed:.2f} m/s t {t('speed'):+.1f}"
+        f"return t {c['return'].value:+.2f}, distance t {c['distance'].value:+.2f}, "
+        f"falls {falls.mujoco.mean:.2f} z {falls.value:+.2f}, "
+        f"speed {speed.mujoco.mean:.2f} m/s t {speed.value:+.1f}"
     )
 
 

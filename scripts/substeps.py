@@ -14,13 +14,12 @@ from __future__ import annotations
 import argparse
 
 import gymnasium as gym
-import numpy as np
 
 import bipedal_mj  # noqa: F401  (registers PlanarBiped-v1)
 from comparison.controllers import box2d_in_fresh_envs, run_episode
 from comparison.model_fit import TransitionResidual, read_model_values, record_box2d_runs
 from comparison.sequences import HELD_OUT_SEQUENCES
-from comparison.stats import two_proportion_z, welch_t
+from comparison.stats import compare_episodes
 from comparison.trajectories import MUJOCO_ID
 
 
@@ -31,12 +30,12 @@ def held_out_cost(runs: list, frame_skip: int) -> float:
 
 def versus_box2d(box2d: list, mujoco: list) -> str:
     """Welch's t of return and distance, the fall rate's z, MuJoCo minus Box2D."""
-    ret = welch_t(np.array([e.ret for e in box2d]), np.array([e.ret for e in mujoco]))
-    dist = welch_t(np.array([e.distance for e in box2d]), np.array([e.distance for e in mujoco]))
-    falls_m, falls_b = sum(e.fallen for e in mujoco), sum(e.fallen for e in box2d)
-    z = two_proportion_z(falls_b, len(box2d), falls_m, len(mujoco))
-    rates = f"{falls_m / len(mujoco):.2f} vs {falls_b / len(box2d):.2f}"
-    return f"return t {ret:+.2f}, distance t {dist:+.2f}, fall rate {rates} z {z:+.2f}"
+    c = {comparison.what: comparison for comparison in compare_episodes(box2d, mujoco)}
+    falls = c["fall rate"]
+    return (
+        f"return t {c['return'].value:+.2f}, distance t {c['distance'].value:+.2f}, fall rate "
+        f"{falls.mujoco.mean:.2f} vs {falls.box2d.mean:.2f} z {falls.value:+.2f}"
+    )
 
 
 def main() -> None:
