@@ -16,7 +16,9 @@ import numpy as np
 from agents.errors import UsageError
 
 
-def _read(path: Path) -> dict[str, np.ndarray]:
+def read_columns(path: Path) -> dict[str, np.ndarray]:
+    """A run log's CSV (``episodes.csv``, ``updates.csv``) as one float array per column
+    (empty cells NaN); {} for a file with no rows."""
     with open(path, newline="") as f:
         rows = list(csv.DictReader(f))
     if not rows:
@@ -48,7 +50,7 @@ def plot_runs(runs: list[str | Path], out: str | Path, smooth_window: int = 100)
         ep_path, up_path = run / "episodes.csv", run / "updates.csv"
         if not ep_path.exists() or not up_path.exists():
             raise UsageError(f"{run} is not a run directory (no episodes.csv / updates.csv)")
-        data.append((run.name or str(run), _read(ep_path), _read(up_path)))
+        data.append((run.name or str(run), read_columns(ep_path), read_columns(up_path)))
     fig, axes = plt.subplots(3, 2, figsize=(12, 10), sharex=True)
     panels = [
         ("score", None),

@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 
 from agents.evaluate import SOLVED_SCORE, SOLVED_WINDOW
-from agents.plot import _read, smooth
+from agents.plot import read_columns, smooth
 from agents.sweep_spec import SweepSpec
 
 TRIAL_COLUMNS_BEFORE = ("trial", "status")
@@ -93,8 +93,9 @@ def _window_means(returns: np.ndarray) -> tuple[np.ndarray, int]:
 
 def trial_row(rec: TrialRecord, out_dir: Path) -> dict[str, Any]:
     """The summary row of one trial (see the module docstring for the columns)."""
-    eps = _read(rec.run_dir / "episodes.csv") if (rec.run_dir / "episodes.csv").exists() else {}
-    ups = _read(rec.run_dir / "updates.csv") if (rec.run_dir / "updates.csv").exists() else {}
+    episodes_csv, updates_csv = rec.run_dir / "episodes.csv", rec.run_dir / "updates.csv"
+    eps = read_columns(episodes_csv) if episodes_csv.exists() else {}
+    ups = read_columns(updates_csv) if updates_csv.exists() else {}
     row: dict[str, Any] = {"trial": rec.name, "status": rec.status}
     row.update({k: format_value(v) for k, v in rec.params.items()})
     row.update(
@@ -210,7 +211,7 @@ def plot_curves(
     curves = []
     for rec, label in zip(records, labels, strict=True):
         path = rec.run_dir / "episodes.csv"
-        eps = _read(path) if path.exists() else {}
+        eps = read_columns(path) if path.exists() else {}
         if eps:
             curves.append((rec, label, eps, cumulative_time(eps["time_s"])))
     longest = max((t[-1] for *_, t in curves), default=0.0)

@@ -14,21 +14,21 @@ and how many bins hold each way, and draws the curves (mean, and the seeds' rang
 from __future__ import annotations
 
 import argparse
-import csv
 import json
 from pathlib import Path
 
 import numpy as np
 
+from agents.plot import read_columns
+
 
 def load_run(run: Path) -> tuple[str, np.ndarray, np.ndarray]:
     """(env id, each training episode's end step, its return)."""
     env_id = json.loads((run / "config.json").read_text())["env_id"]
-    with open(run / "episodes.csv", newline="") as f:
-        rows = list(csv.DictReader(f))
-    steps = np.array([float(r["global_step"]) for r in rows])
-    returns = np.array([float(r["return"]) for r in rows])
-    return env_id, steps, returns
+    episodes = read_columns(run / "episodes.csv")
+    if not episodes:
+        raise SystemExit(f"{run} has no episodes")
+    return env_id, episodes["global_step"], episodes["return"]
 
 
 def binned(steps: np.ndarray, returns: np.ndarray, edges: np.ndarray) -> np.ndarray:
@@ -46,8 +46,6 @@ def main() -> None:
     parser.add_argument("--out", type=Path, help="PNG of the curves")
     args = parser.parse_args()
     runs = [load_run(run) for run in args.runs]
-    if any(len(steps) == 0 for _, steps, _ in runs):
-        raise SystemExit("a run has no episodes")
     last = min(steps[-1] for _, steps, _ in runs)  # bins every run reaches
     edges = np.arange(0, last + 1, args.bin)
     if len(edges) < 2:
