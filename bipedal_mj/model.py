@@ -56,6 +56,7 @@ class ModelIndex:
     # sensordata slice of the (2, ground + obstacle tiles) "does lower leg k touch tile j?"
     leg_tile_sensors: slice
     terrain_group: int  # geom group of the tiles
+    side_camera: int  # the camera the renderer scrolls along with the hull
     # The motors, in action order: their rotors' qvel entries and their tendons.
     rotor_dofs: slice
     motor_tendons: slice
@@ -146,7 +147,6 @@ def build_model(
             f"the walker's model {path} must declare the rotor joints and the motor tendons "
             "one after another, in the order hip 1, knee 1, hip 2, knee 2"
         )
-    obj_id(mujoco.mjtObj.mjOBJ_CAMERA, "side")  # the renderer scrolls it along
     index = ModelIndex(
         hull_body=obj_id(mujoco.mjtObj.mjOBJ_BODY, "hull"),
         ground_tiles=block(tiles[:n_ground_tiles]),
@@ -154,6 +154,7 @@ def build_model(
         hull_contact_sensor=sensor_adr("hull_contact"),
         leg_tile_sensors=leg_sensors,
         terrain_group=int(terrain_class.geom.group),
+        side_camera=obj_id(mujoco.mjtObj.mjOBJ_CAMERA, "side"),
         rotor_dofs=slice(int(rotors[0]), int(rotors[-1]) + 1),
         motor_tendons=slice(int(tendons[0]), int(tendons[-1]) + 1),
     )

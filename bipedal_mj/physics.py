@@ -65,7 +65,8 @@ class StepEvents(NamedTuple):
 
     hull_contact: np.ndarray  # the hull touched the ground at some substep
     diverged: np.ndarray  # the simulation blew up and stopped; its state is meaningless
-    any_diverged: bool
+    any_diverged: bool  # diverged.any(), counted by the kernel that decides it (a numpy
+    # reduction cost about 1 us of a single env's step)
 
 
 class BipedPhysics:

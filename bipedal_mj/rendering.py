@@ -37,7 +37,7 @@ class SideView:
         except Exception as err:  # the GL error types differ by backend
             raise RuntimeError(f"{_NO_GL_HELP} ({type(err).__name__}: {err})") from err
         self._physics = physics
-        self._camera = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, "side")
+        self._camera = physics.index.side_camera
         self._draw_lidar = draw_lidar
         self._option = mujoco.MjvOption()
         self._option.geomgroup[physics.index.terrain_group] = 0  # tiles: drawn from the course
