@@ -102,6 +102,11 @@ class PlanarBipedEnv(TaskEnv, gym.Env):
     | ``frame_skip`` | ``4`` | MuJoCo steps per control step (50 control steps a second; v0: 5) |
     | ``contact_flag`` | ``"box2d"`` | ``"box2d"``: Box2D's listener (on within a landing's step, |
     |  |  | off when any contact ends); ``"touching"``: touched at the step's start |
+    | ``toi_landing`` | ``False`` | Box2D's landing (``bipedal_mj.landing``): knees that can come |
+    |  |  | apart, and a lower leg that lands stopped by its contact alone (v2: True) |
+    | ``start`` | ``"settled"`` | ``"settled"``: Box2D's state one step after its reset returns |
+    |  |  | (legs settled); ``"reset"``: where its reset returns, knees still apart, so that |
+    |  |  | ``reset()`` gives Box2D's observation (needs ``toi_landing``) |
     | ``xml_file`` | ``None`` | the walker's MJCF instead of ``envs/planar_biped.xml``: a copy |
     |  |  | with changes that keeps its names and layout; it starts in the start state |
     |  |  | tabulated for the shipped file; results on it are of no registered id |

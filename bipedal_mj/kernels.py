@@ -68,8 +68,10 @@ class Walkers(NamedTuple):
     """The walkers as ``outcomes`` reads them: the physics' live arrays, remade by the physics
     whenever one of them is replaced (the lidar's course arrays grow at a reset)."""
 
-    qpos: np.ndarray  # (n, 7) hull x, z, pitch, hip 1, knee 1, hip 2, knee 2
-    qvel: np.ndarray  # (n, 7)
+    qpos: np.ndarray  # (n, nq) the simulations' whole qpos ...
+    qvel: np.ndarray  # (n, nv) ... and qvel
+    qpos_columns: np.ndarray  # (7,) where hull x, z, pitch, hip 1, knee 1, hip 2, knee 2 are
+    qvel_columns: np.ndarray  # (7,) ... in them
     hull_origin: np.ndarray  # (2,) the hull frame's origin where qpos is 0
     hull_com: np.ndarray  # (2,) the hull's centre of mass in its frame
     leg_flags: np.ndarray  # (n, 2) bool, the lower legs' ground flags
@@ -118,13 +120,13 @@ def outcomes(walkers, rules, scoring, actions, hull_contact, out):  # pragma: no
     """A step's readings, lidar, observation, reward terms and episode ends, per walker, in one
     pass, after the physics stepped under ``actions`` (n, 4), clipped; ``hull_contact`` (n,):
     the hull touched the ground during the step."""
-    qpos, qvel, origin, com, flags, ground_y, boxes, edges, n_boxes = walkers
+    qpos, qvel, qcols, vcols, origin, com, flags, ground_y, boxes, edges, n_boxes = walkers
     rays, layout, end_x = rules
     weights, prev_x, prev_angle = scoring
     readings, lidar, obs, terms, reward, fallen, terminated = out
     for i in range(len(qpos)):
         r = readings[i]
-        read_row(qpos[i], qvel[i], origin, com, r)
+        read_row(qpos[i], qvel[i], qcols, vcols, origin, com, r)
         x, angle = r[X], r[ANGLE]
         cast_row(rays, x, r[Y], ground_y[i], boxes[i], edges[i], n_boxes[i], lidar[i])
         joint_angles = r[JOINT_ANGLES : JOINT_ANGLES + N_JOINTS]
@@ -142,19 +144,21 @@ def outcomes(walkers, rules, scoring, actions, hull_contact, out):  # pragma: no
 
 
 @numba.njit(cache=True, inline="always")
-def read_row(q, v, origin, com, out):  # pragma: no cover (compiled)
+def read_row(qpos, qvel, qcols, vcols, origin, com, out):  # pragma: no cover (compiled)
     """One walker's readings (``N_READINGS`` values, ``physics.Readings``' order) from its qpos
-    and qvel: Box2D's frames and signs."""
-    angle, omega = q[2], v[2]
+    and qvel, whose columns ``qcols`` and ``vcols`` are the walker's joints: Box2D's frames and
+    signs."""
+    angle, omega = qpos[qcols[2]], qvel[vcols[2]]
     # Box2D's linearVelocity is the centre of mass's: v_com = v_origin + omega x r_com.
     c, s = np.cos(angle), np.sin(angle)
     rx = c * com[0] - s * com[1]
     ry = s * com[0] + c * com[1]
-    out[X], out[Y] = q[0] + origin[0], q[1] + origin[1]
+    out[X], out[Y] = qpos[qcols[0]] + origin[0], qpos[qcols[1]] + origin[1]
     out[ANGLE], out[OMEGA] = angle, omega
-    out[VX], out[VY] = v[0] - omega * ry, v[1] + omega * rx
-    out[JOINT_ANGLES : JOINT_ANGLES + N_JOINTS] = q[HULL_DOFS : HULL_DOFS + N_JOINTS]
-    out[JOINT_SPEEDS : JOINT_SPEEDS + N_JOINTS] = v[HULL_DOFS : HULL_DOFS + N_JOINTS]
+    out[VX], out[VY] = qvel[vcols[0]] - omega * ry, qvel[vcols[1]] + omega * rx
+    for j in range(N_JOINTS):
+        out[JOINT_ANGLES + j] = qpos[qcols[HULL_DOFS + j]]
+        out[JOINT_SPEEDS + j] = qvel[vcols[HULL_DOFS + j]]
 
 
 @numba.njit(cache=True, inline="always")
@@ -242,10 +246,10 @@ def reward_row(weights, x, prev_x, angle, prev_angle, action, fell, terms):  # p
 
 
 @numba.njit(cache=True)
-def read(qpos, qvel, rows, origin, com, out):  # pragma: no cover (compiled)
+def read(qpos, qvel, qcols, vcols, rows, origin, com, out):  # pragma: no cover (compiled)
     """``read_row`` of walkers ``rows`` into ``out`` (len(rows), N_READINGS)."""
     for row in range(len(rows)):
-        read_row(qpos[rows[row]], qvel[rows[row]], origin, com, out[row])
+        read_row(qpos[rows[row]], qvel[rows[row]], qcols, vcols, origin, com, out[row])
 
 
 @numba.njit(cache=True)

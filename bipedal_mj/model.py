@@ -60,12 +60,24 @@ class ModelIndex:
     # The motors, in action order: their rotors' qvel entries and their tendons.
     rotor_dofs: slice
     motor_tendons: slice
+    # Where WALKER_JOINTS sit in qpos and qvel: 0-6 in a rigid walker; knees that can open
+    # (``bipedal_mj.landing``) put their slides among them.
+    walker_qpos: np.ndarray
+    walker_qvel: np.ndarray
+    open_knees: bool = False
+    # With open knees, their slides' qpos and qvel entries: knee 1 x, z, knee 2 x, z.
+    knee_gap_qpos: np.ndarray | None = None
+    knee_gap_qvel: np.ndarray | None = None
 
 
 def build_model(
-    n_ground_tiles: int, n_obstacle_tiles: int, path: Path | None = None
+    n_ground_tiles: int,
+    n_obstacle_tiles: int,
+    path: Path | None = None,
+    open_knees: bool = False,
 ) -> tuple[mujoco.MjModel, ModelIndex]:
-    """Compile the walker with ``n_ground_tiles`` ground and ``n_obstacle_tiles`` obstacle tiles.
+    """Compile the walker with ``n_ground_tiles`` ground and ``n_obstacle_tiles`` obstacle tiles,
+    with knees that can open if ``open_knees`` (``bipedal_mj.landing.open_knees``).
 
     ``path`` (default ``model_path()``) must keep ``planar_biped.xml``'s names and the layout the
     physics reads (``WALKER_JOINTS`` first in qpos and qvel; the motors in action order); a
@@ -76,6 +88,13 @@ def build_model(
         spec = mujoco.MjSpec.from_file(str(path))
     except ValueError as err:
         raise ValueError(f"cannot load the walker's model {path}: {err}") from err
+    if open_knees:
+        from bipedal_mj import landing  # compiles its callback only when first installed
+
+        try:
+            landing.open_knees(spec)
+        except (AttributeError, ValueError) as err:  # a model without the lower legs
+            raise ValueError(f"cannot open the knees of the walker's model {path}: {err}") from err
     terrain_class = spec.find_default("terrain")
     if terrain_class is None:
         raise ValueError(f'the walker\'s model {path} has no <default class="terrain">')
@@ -132,9 +151,9 @@ def build_model(
     # The physics reads the walker as the first entries of qpos and qvel, and the motors through
     # slices (views), so a model file must keep this layout.
     walker = [obj_id(mujoco.mjtObj.mjOBJ_JOINT, j) for j in WALKER_JOINTS]
-    if list(model.jnt_qposadr[walker]) != list(range(len(walker))) or list(
-        model.jnt_dofadr[walker]
-    ) != list(range(len(walker))):
+    walker_qpos, walker_qvel = model.jnt_qposadr[walker].copy(), model.jnt_dofadr[walker].copy()
+    in_order = (np.diff(walker_qpos) > 0).all() and walker_qpos[0] == 0
+    if not in_order or (not open_knees and list(walker_qpos) != list(range(len(walker)))):
         raise ValueError(
             f"the walker's model {path} must begin qpos and qvel with the joints "
             f"{', '.join(WALKER_JOINTS)}, in that order"
@@ -147,6 +166,10 @@ def build_model(
             f"the walker's model {path} must declare the rotor joints and the motor tendons "
             "one after another, in the order hip 1, knee 1, hip 2, knee 2"
         )
+    slides = None
+    if open_knees:
+        slides = [obj_id(mujoco.mjtObj.mjOBJ_JOINT, f"{k}_{a}") for k in ("knee_1", "knee_2")
+                  for a in "xz"]  # fmt: skip
     index = ModelIndex(
         hull_body=obj_id(mujoco.mjtObj.mjOBJ_BODY, "hull"),
         ground_tiles=block(tiles[:n_ground_tiles]),
@@ -157,5 +180,10 @@ def build_model(
         side_camera=obj_id(mujoco.mjtObj.mjOBJ_CAMERA, "side"),
         rotor_dofs=slice(int(rotors[0]), int(rotors[-1]) + 1),
         motor_tendons=slice(int(tendons[0]), int(tendons[-1]) + 1),
+        walker_qpos=walker_qpos,
+        walker_qvel=walker_qvel,
+        open_knees=open_knees,
+        knee_gap_qpos=None if slides is None else model.jnt_qposadr[slides].copy(),
+        knee_gap_qvel=None if slides is None else model.jnt_dofadr[slides].copy(),
     )
     return model, index

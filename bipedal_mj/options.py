@@ -27,6 +27,7 @@ from bipedal_mj.tiles import N_OBSTACLE_TILES, WINDOW_AHEAD, WINDOW_BEHIND
 # MuJoCo steps per control step: PlanarBiped-v1's (v0 took 5; the ids' version history).
 FRAME_SKIP = 4
 CONTACT_FLAGS = ("box2d", "touching")
+STARTS = ("settled", "reset")
 RESET_OPTIONS = ("push", "terrain")
 
 
@@ -44,6 +45,8 @@ class TaskOptions:
     terrain_roughness: float = 1.0
     frame_skip: int = FRAME_SKIP
     contact_flag: str = "box2d"
+    toi_landing: bool = False
+    start: str = "settled"
     xml_file: str | os.PathLike | None = None
 
     def __post_init__(self) -> None:
@@ -53,6 +56,14 @@ class TaskOptions:
         check_number("fall_penalty", self.fall_penalty)
         check_number("terrain_roughness", self.terrain_roughness, low=0.0)
         check_int("frame_skip", self.frame_skip, low=1)
+        check_bool("toi_landing", self.toi_landing)
+        if self.start not in STARTS:
+            raise ValueError(f"start must be one of {STARTS}, got {self.start!r}")
+        if self.start == "reset" and not self.toi_landing:
+            raise ValueError(
+                'start="reset" needs toi_landing=True: Box2D\'s reset leaves the knees apart, '
+                "which only knees that can open can hold"
+            )
         if self.contact_flag not in CONTACT_FLAGS:
             raise ValueError(
                 f"contact_flag must be one of {CONTACT_FLAGS}, got {self.contact_flag!r}"

@@ -22,7 +22,7 @@ from bipedal_mj.constants import FPS, MOTORS_TORQUE, SPEED_HIP, SPEED_KNEE, TERR
 from bipedal_mj.contacts import LegContacts
 from bipedal_mj.kernels import N_READINGS
 from bipedal_mj.lidar import Lidar
-from bipedal_mj.model import WALKER_JOINTS, build_model
+from bipedal_mj.model import build_model
 from bipedal_mj.options import TaskOptions
 from bipedal_mj.start_state import load_start_state
 from bipedal_mj.terrain import Terrain
@@ -38,7 +38,6 @@ from bipedal_mj.tiles import (
 
 # Motor target speeds, in action order hip 1, knee 1, hip 2, knee 2.
 MOTOR_SPEEDS = np.array([SPEED_HIP, SPEED_KNEE, SPEED_HIP, SPEED_KNEE])
-WALKER_DOFS = len(WALKER_JOINTS)  # hull x, z, pitch, hip 1, knee 1, hip 2, knee 2
 _WINDOW = np.array([-WINDOW_BEHIND, WINDOW_AHEAD])
 _OBSTACLE_PIECE = 1 << 20  # offsets obstacle piece ids from ground piece ids
 # What a snapshot holds: the simulation state that mj_step reads, and the model fields that
@@ -99,12 +98,28 @@ class BipedPhysics:
         frame_skip = options.frame_skip
         n_obstacle_tiles = N_OBSTACLE_TILES if options.hardcore else 0
         path = None if options.xml_file is None else Path(options.xml_file)
-        self.model, self.index = build_model(N_GROUND_TILES, n_obstacle_tiles, path)
+        self.model, self.index = build_model(
+            N_GROUND_TILES, n_obstacle_tiles, path, open_knees=options.toi_landing
+        )
         self.model.opt.timestep = substep_timestep(frame_skip)
         self.batch = Batch(self.model, nsim=n, nthread=nthread)
         b = self.batch
         qpos, qvel = b.bind("qpos"), b.bind("qvel")
-        self.qpos, self.qvel = qpos[:, :WALKER_DOFS], qvel[:, :WALKER_DOFS]  # live (n, 7) views
+        self._qpos_all, self._qvel_all = qpos, qvel
+        # The walker's seven coordinates, (n, 7): live views, or with knees that can open (whose
+        # slides sit among them) an accessor that reads and writes through to the batch.
+        self.qpos = walker_columns(qpos, self.index.walker_qpos)
+        self.qvel = walker_columns(qvel, self.index.walker_qvel)
+        self._landing = None
+        if self.index.open_knees:
+            from bipedal_mj import landing
+
+            self._landing = landing
+            self._userdata, self._eq_active = b.bind("userdata"), b.bind("eq_active")
+            self._userdata_row = landing.userdata_row(self.model)
+            self._userdata[:] = self._userdata_row
+        # The callback's per-leg state and the knees' equalities are state too, when there.
+        self._state_fields = _STATE_FIELDS + (("userdata", "eq_active") if self._landing else ())
         self._rotor_speeds = qvel[:, self.index.rotor_dofs]  # live (n, 4): the target speeds
         self._motor_torque_limits = b.expand("tendon_frictionloss")[:, self.index.motor_tendons]
         self._sensordata = b.bind("sensordata")
@@ -122,7 +137,8 @@ class BipedPhysics:
         self._ground = windows(self.index.ground_tiles)
         self._obstacles = windows(self.index.obstacle_tiles)
         self._lidar = Lidar(n)
-        self._start = load_start_state()
+        # Where Box2D's reset returns (knees still apart: open knees only), or a step later.
+        self._start = load_start_state(at_reset=options.start == "reset")
         hull = self.index.hull_body
         self.hull_origin = self.model.body_pos[hull][[0, 2]].copy()  # where qpos = 0
         self.hull_com = self.model.body_ipos[hull][[0, 2]].copy()  # in the hull frame
@@ -155,11 +171,25 @@ class BipedPhysics:
             self._obstacles[i].reset(obstacle_pieces(terrain))
             self._lidar.reset(i, terrain)
             self.qpos[i], self.qvel[i] = self._start.at(push)  # the rotors start at rest
+            if self.options.start == "reset":
+                gaps, speeds = self._start.knees_at(push)
+                self._qpos_all[i, self.index.knee_gap_qpos] = gaps
+                self._qvel_all[i, self.index.knee_gap_qvel] = speeds
         self._cells[ids] = -1
+        if self._landing is not None:
+            self._userdata[ids] = self._userdata_row
+            self._eq_active[ids] = 1
         self._place_tiles(ids)
         self.batch.forward(ids)
         self._legs.reset(ids, self._sensordata[ids], self._tile_pieces[ids])
         self._renew_walkers()
+
+    def place_walker(self, i: int, qpos: np.ndarray, qvel: np.ndarray) -> None:
+        """Put walker ``i`` at ``qpos``, ``qvel`` of its seven coordinates (``WALKER_JOINTS``),
+        with closed knees at rest where they can open; call ``batch.forward`` after."""
+        walker = self.index.rotor_dofs.start  # the rotors follow the walker's dofs
+        self._qpos_all[i, :walker], self._qvel_all[i, :walker] = 0.0, 0.0
+        self.qpos[i], self.qvel[i] = qpos, qvel
 
     def step(self, actions: np.ndarray) -> StepEvents:
         """Advance every walker one control step under ``actions``, (n, 4) clipped to [-1, 1]."""
@@ -167,7 +197,15 @@ class BipedPhysics:
         self._place_tiles()
         # A walker whose state went bad stops stepping, so its clock stops short of this.
         expected = self._time + (self.frame_skip - 0.5) * self.model.opt.timestep
-        record = self.batch.rollout(self.frame_skip, record=("sensordata",), out=self._record)
+        if self._landing is None:
+            record = self.batch.rollout(self.frame_skip, record=("sensordata",), out=self._record)
+        else:  # a new control step: knees closed, every leg's landing still to come
+            self._eq_active[:] = 1
+            self._userdata[:, self._landing.SUBSTEP] = 0.0
+            with self._landing.installed():
+                record = self.batch.rollout(
+                    self.frame_skip, record=("sensordata",), out=self._record
+                )
         sensors = record["sensordata"]
         self._legs.update(sensors, self._tile_pieces)
         hull_contact, diverged = np.empty(self.n, dtype=bool), np.empty(self.n, dtype=bool)
@@ -183,7 +221,14 @@ class BipedPhysics:
         # Every piece starts and ends on a multiple of TERRAIN_STEP, so the window's pieces
         # change only when one of its ends crosses into another step.
         count = kernels.windows_that_moved(
-            self.qpos, rows, self.hull_origin[0], _WINDOW, TERRAIN_STEP, self._cells, moved, ends
+            self._qpos_all,
+            rows,
+            self.hull_origin[0],
+            _WINDOW,
+            TERRAIN_STEP,
+            self._cells,
+            moved,
+            ends,
         )
         for k in range(count):
             i = moved[k]
@@ -200,7 +245,7 @@ class BipedPhysics:
         """Everything that decides the walkers' future, as plain arrays and objects."""
         b = self.batch
         return {
-            "state": {f: b.bind(f).copy() for f in _STATE_FIELDS},
+            "state": {f: b.bind(f).copy() for f in self._state_fields},
             "model": {f: b.expand(f).copy() for f in _PER_WALKER_FIELDS},
             "terrains": [None if t is None else t.as_dict() for t in self.terrains],
             "windows": [w.snapshot() for w in self._ground + self._obstacles],
@@ -217,7 +262,7 @@ class BipedPhysics:
         """
         b = self.batch
         want = {f: b.expand(f).shape for f in _PER_WALKER_FIELDS}
-        want |= {f: b.bind(f).shape for f in _STATE_FIELDS}
+        want |= {f: b.bind(f).shape for f in self._state_fields}
         got = {f: np.shape(v) for part in ("model", "state") for f, v in state[part].items()}
         _check_fits("the snapshot", got, want)
         for i, fields in enumerate(state["terrains"]):
@@ -276,8 +321,8 @@ class BipedPhysics:
             return
         self._walkers = kernels.plain(
             kernels.Walkers(
-                self.qpos, self.qvel, self.hull_origin, self.hull_com, self._legs.flags,
-                *self._lidar.course,
+                self._qpos_all, self._qvel_all, self.index.walker_qpos, self.index.walker_qvel,
+                self.hull_origin, self.hull_com, self._legs.flags, *self._lidar.course,
             )
         )  # fmt: skip
 
@@ -292,7 +337,10 @@ class BipedPhysics:
         """The walkers' (all, or ``ids``) state now, in Box2D's frames and signs; copies."""
         rows = self._all if ids is None else np.asarray(ids, dtype=np.int64)
         out = np.empty((len(rows), N_READINGS))
-        kernels.read(self.qpos, self.qvel, rows, self.hull_origin, self.hull_com, out)
+        kernels.read(
+            self._qpos_all, self._qvel_all, self.index.walker_qpos, self.index.walker_qvel, rows,
+            self.hull_origin, self.hull_com, out,
+        )  # fmt: skip
         angles, speeds = kernels.JOINT_ANGLES, kernels.JOINT_SPEEDS
         return Readings(
             *out[:, :angles].T, joint_angles=out[:, angles:speeds], joint_speeds=out[:, speeds:]
@@ -319,6 +367,45 @@ class BipedPhysics:
     def data(self, i: int = 0) -> mujoco.MjData:
         """A copy of walker ``i``'s MjData, to render it or pass it to any MuJoCo function."""
         return self.batch.get_data(i)
+
+
+class WalkerColumns:
+    """Rows of a live (n, k) batch field, at the walker's columns ``columns``: ``a[rows]`` is a
+    copy, ``a[rows] = value`` and ``a[rows, j] = value`` write through."""
+
+    def __init__(self, field: np.ndarray, columns: np.ndarray) -> None:
+        self.field, self.columns = field, columns
+        self.shape = (field.shape[0], len(columns))
+
+    def __len__(self) -> int:
+        return self.shape[0]
+
+    def __array__(self, dtype=None, copy=None) -> np.ndarray:
+        return self.field[:, self.columns].astype(dtype or self.field.dtype)
+
+    def _where(self, key) -> tuple[tuple, tuple[int, ...], tuple[int, int]]:
+        """numpy's index of ``key`` into the field, the shape ``self[key]`` has, and the
+        (rows, columns) block it covers."""
+        rows, cols = key if isinstance(key, tuple) else (key, slice(None))
+        rows, cols = np.arange(self.shape[0])[rows], self.columns[cols]
+        shape = np.shape(rows) + np.shape(cols)
+        block = (np.size(rows), np.size(cols))
+        return np.ix_(np.atleast_1d(rows), np.atleast_1d(cols)), shape, block
+
+    def __getitem__(self, key) -> np.ndarray:
+        where, shape, _ = self._where(key)
+        return self.field[where].reshape(shape)
+
+    def __setitem__(self, key, value) -> None:
+        where, shape, block = self._where(key)
+        self.field[where] = np.reshape(np.broadcast_to(value, shape), block)
+
+
+def walker_columns(field: np.ndarray, columns: np.ndarray) -> np.ndarray | WalkerColumns:
+    """``field[:, columns]`` as a live view where the columns run 0, 1, ..., else an accessor."""
+    if np.array_equal(columns, np.arange(len(columns))):
+        return field[:, : len(columns)]
+    return WalkerColumns(field, columns)
 
 
 def _check_fits(what: str, got: dict[str, tuple], want: dict[str, tuple]) -> None:

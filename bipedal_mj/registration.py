@@ -14,6 +14,10 @@ VECTOR_ENTRY_POINT = "bipedal_mj.vector:PlanarBipedVectorEnv"
 LATEST_ID = "PlanarBiped-v1"
 LATEST_HARDCORE_ID = "PlanarBipedHardcore-v1"
 V0_KWARGS = {"frame_skip": 5}  # v0 stepped the same model in five substeps a control step
+# The candidate for v2, Box2D's landing (bipedal_mj.landing), as keywords of the v1 ids: it is
+# registered as PlanarBiped-v2 once it meets issue 27's goals, not before, since Gymnasium tells
+# every user of an id with a higher version registered to move to it (docs/versions.md).
+V2_CANDIDATE_KWARGS = {"toi_landing": True}
 
 
 def register_envs() -> None:

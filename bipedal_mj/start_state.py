@@ -1,8 +1,10 @@
-"""The state Box2D's BipedalWalker-v3 settles into after its reset, as a function of the push.
+"""The states Box2D's BipedalWalker-v3 starts from, as functions of the push.
 
-Tabulated by ``tools/fit_start_state.py`` and stored beside the model in
-``box2d_start_state.json``; coordinates are PlanarBiped's qpos and qvel (hull x, z, pitch, then
-hip 1, knee 1, hip 2, knee 2).
+Tabulated by ``tools/fit_start_state.py`` and stored beside the model: ``box2d_start_state.json``
+has the state one step after Box2D's reset returns, where its legs have settled onto the hull
+(PlanarBiped-v0 and v1 start there); ``box2d_reset_state.json`` the state its reset returns,
+knees still apart, with their gaps as PlanarBiped-v2's knee slides read them (v2 starts there).
+Coordinates are PlanarBiped's qpos and qvel (hull x, z, pitch, then hip 1, knee 1, hip 2, knee 2).
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ import numpy as np
 from bipedal_mj.model import model_path
 
 START_STATE_FILE = model_path().parent / "box2d_start_state.json"
+RESET_STATE_FILE = model_path().parent / "box2d_reset_state.json"
 
 
 @dataclass(frozen=True)
@@ -24,16 +27,26 @@ class StartState:
     push: np.ndarray  # (k,)
     qpos: np.ndarray  # (k, 7)
     qvel: np.ndarray  # (k, 7)
+    knee_gaps: np.ndarray | None = None  # (k, 4): knee 1 x, z, knee 2 x, z (the reset table)
+    knee_gap_speeds: np.ndarray | None = None  # (k, 4)
 
     def at(self, push: float) -> tuple[np.ndarray, np.ndarray]:
-        """(qpos, qvel) Box2D's walker has one step after a reset with horizontal push ``push``."""
-        qpos = np.array([np.interp(push, self.push, col) for col in self.qpos.T])
-        qvel = np.array([np.interp(push, self.push, col) for col in self.qvel.T])
-        return qpos, qvel
+        """(qpos, qvel) of Box2D's walker at this table's moment after a reset with horizontal
+        push ``push``."""
+        return self._interpolate(self.qpos, push), self._interpolate(self.qvel, push)
+
+    def knees_at(self, push: float) -> tuple[np.ndarray, np.ndarray]:
+        """(gaps, their speeds) of the knees at this moment, (4,) each."""
+        assert self.knee_gaps is not None and self.knee_gap_speeds is not None
+        gaps, speeds = self.knee_gaps, self.knee_gap_speeds
+        return self._interpolate(gaps, push), self._interpolate(speeds, push)
+
+    def _interpolate(self, table: np.ndarray, push: float) -> np.ndarray:
+        return np.array([np.interp(push, self.push, col) for col in table.T])
 
 
-def load_start_state() -> StartState:
-    table = json.loads(START_STATE_FILE.read_text())
-    return StartState(
-        *(np.asarray(table[key], dtype=np.float64) for key in ("push", "qpos", "qvel"))
-    )
+def load_start_state(at_reset: bool = False) -> StartState:
+    """The table PlanarBiped-v0/v1 start from, or with ``at_reset`` the one v2 starts from."""
+    table = json.loads((RESET_STATE_FILE if at_reset else START_STATE_FILE).read_text())
+    keys = ("push", "qpos", "qvel") + (("knee_gaps", "knee_gap_speeds") if at_reset else ())
+    return StartState(*(np.asarray(table[key], dtype=np.float64) for key in keys))

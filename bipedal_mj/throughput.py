@@ -32,9 +32,9 @@ def timed_rollouts(env) -> list[float]:
     return in_c
 
 
-def single_env(env_id: str, steps: int) -> tuple[float, float]:
+def single_env(env_id: str, steps: int, **env_kwargs) -> tuple[float, float]:
     """Env steps per second, and for a PlanarBiped id also the rate of its C calls alone."""
-    env = gym.make(env_id)
+    env = gym.make(env_id, **env_kwargs)
     actions = np.random.default_rng(0).uniform(-1, 1, (steps, 4)).astype(np.float32)
     # An untimed first step: one-time costs (compiled kernels loaded from numba's cache,
     # Gymnasium's checks of a first step) are not the env's speed.

@@ -304,7 +304,7 @@ class TransitionResidual:
         for run in self.runs:
             env.reset(seed=run.seed)  # the same course as Box2D's
             for start in range(0, len(run.actions) - self.horizon + 1, self.stride):
-                physics.qpos[0], physics.qvel[0] = run.qpos[start], run.qvel[start]
+                physics.place_walker(0, run.qpos[start], run.qvel[start])
                 physics.batch.forward()
                 window = []
                 for k in range(start, start + self.horizon):

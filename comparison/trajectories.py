@@ -121,6 +121,28 @@ def box2d_state(env: gym.Env) -> tuple[np.ndarray, np.ndarray]:
     return np.array(qpos), np.array(qvel)
 
 
+def box2d_knee_gaps(env: gym.Env) -> tuple[np.ndarray, np.ndarray]:
+    """(positions, velocities), (4,) each: how far each knee joint of Box2D's walker is apart
+    now, as PlanarBiped-v2's knee slides (x, z of knee 1, then of knee 2) read it: the lower
+    leg's anchor minus the upper leg's, in the lower leg's frame (``bipedal_mj.landing``)."""
+    u = env.unwrapped
+    positions, velocities = [], []
+    for joint in u.joints[1::2]:
+        upper, lower = joint.bodyA, joint.bodyB
+        a, b = np.array(joint.anchorA), np.array(joint.anchorB)
+        c, s = np.cos(lower.angle), np.sin(lower.angle)
+        to_leg = np.array([[c, s], [-s, c]])  # world to the lower leg's frame
+        gap = b - a
+        # d/dt of R s = gap gives R ds/dt = (v_b - v_a) - omega x gap.
+        relative = np.array(lower.GetLinearVelocityFromWorldPoint(tuple(b))) - np.array(
+            upper.GetLinearVelocityFromWorldPoint(tuple(a))
+        )
+        omega = lower.angularVelocity
+        positions += list(to_leg @ gap)
+        velocities += list(to_leg @ (relative - omega * np.array([-gap[1], gap[0]])))
+    return np.array(positions), np.array(velocities)
+
+
 # The order of a readings row, in Box2D's frames (x, y = hull origin; vx, vy = centre of mass).
 STATE_NAMES = (
     "x",

@@ -81,8 +81,9 @@ def test_step_outcomes_kernel_equals_box2ds_reward_and_episode_end():
     flags = rng.random((n, 2)) < 0.5
     # Every walker on walker 0's course.
     ground_y, boxes, edges, n_boxes = physics.lidar_course
+    columns = np.arange(7)
     walkers = kernels.Walkers(
-        qpos, qvel, physics.hull_origin, physics.hull_com, flags,
+        qpos, qvel, columns, columns, physics.hull_origin, physics.hull_com, flags,
         ground_y=np.tile(ground_y[:1], (n, 1)), boxes=np.tile(boxes[:1], (n, 1, 1)),
         edges=np.tile(edges[:1], (n, 1, 1, 1)), n_boxes=np.repeat(n_boxes[:1], n),
     )  # fmt: skip
@@ -165,8 +166,10 @@ def test_motor_window_and_event_kernels_equal_the_numpy_statements():
 
 def test_the_compiled_step_is_one_module_that_reads_nothing_of_the_others():
     """numba's disk cache checks only the cached function's own source file, and freezes the
-    globals a kernel reads: so every compiled function is in kernels.py, which imports nothing
-    of the project (its numbers come in as arguments)."""
+    globals a kernel reads: so every cached compiled function is in kernels.py, which imports
+    nothing of the project (its numbers come in as arguments). landing.py's callback reads
+    MuJoCo's struct layout, frozen when it compiles, so it compiles anew in each process and
+    caches nothing."""
     import ast
     from pathlib import Path
 
@@ -180,6 +183,8 @@ def test_the_compiled_step_is_one_module_that_reads_nothing_of_the_others():
                 imported.add((node.module or "").split(".")[0])
         if path.name == "kernels.py":
             assert imported == {"__future__", "typing", "numba", "numpy"}, imported
+        elif path.name == "landing.py":
+            assert "cache=True" not in path.read_text(), "landing's callback must not be cached"
         else:
             assert "numba" not in imported, f"{path.name} compiles code outside kernels.py"
 

@@ -1,0 +1,144 @@
+"""The v2 candidate (Box2D's landing, ``bipedal_mj.landing``) against PlanarBiped-v1, beside Box2D.
+
+Three measurements, v1 and the candidate (``PlanarBiped-v1`` with ``toi_landing=True``; with
+``start="reset"`` too where named) side by side:
+
+- the one-step table: from Box2D's states of the heuristic walker's walk and ``ppo-icm``'s, each
+  is put in Box2D's state (knees closed) and plays Box2D's next action; the RMS error of each of
+  the 14 quantities, and of the landing leg's knee speed at its landings and elsewhere;
+- the knees' gaps along the candidate's own heuristic walk (Box2D: 2.1 cm at landings, 0.14 cm
+  elsewhere) and the start: ``reset()``'s observation against Box2D's, and the first step's
+  under a zero and three uniform random actions;
+- Gymnasium's heuristic walker on each against Box2D's (a fresh Box2D env per seed): Welch's t
+  of return, distance and speed, the two-proportion z of the fall rate, MuJoCo minus Box2D.
+
+    python -m comparison.studies.landing_v2 [--fit-seeds 0:6] [--ranges 0:100] [--start-seeds 0:40]
+
+Settings are chosen on the fit's seeds and the heuristic's seeds 0-299; a report on the test
+seeds is ``--ranges 1000:2000 --start-seeds 1000:2000``.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+import gymnasium as gym
+import numpy as np
+
+import bipedal_mj  # noqa: F401  (registers the ids)
+from bipedal_mj.registration import LATEST_ID, V2_CANDIDATE_KWARGS
+from comparison.controllers import box2d_in_fresh_envs, run_episode
+from comparison.model_fit import STATE_SCALES, TransitionResidual, record_box2d_runs
+from comparison.stats import versus_box2d
+from comparison.studies.landing_levers import summarize
+from comparison.studies.policy_gap import walker_runs
+from comparison.trajectories import BOX2D_ID
+
+CANDIDATES = {
+    "PlanarBiped-v1": {},
+    "v2 candidate": dict(V2_CANDIDATE_KWARGS),
+    "v2 candidate, start=reset": {**V2_CANDIDATE_KWARGS, "start": "reset"},
+}
+IDS = dict(list(CANDIDATES.items())[:2])  # the one-step table starts from Box2D's states
+
+
+def knee_gaps(seeds: range, steps: int = 600) -> tuple[np.ndarray, np.ndarray]:
+    """The candidate's knee gaps along its heuristic walk: (at landings, elsewhere)."""
+    from bipedal_mj.heuristic import HeuristicWalker
+
+    at, elsewhere = [], []
+    for seed in seeds:
+        env = gym.make(LATEST_ID, **V2_CANDIDATE_KWARGS)
+        obs, _ = env.reset(seed=seed)
+        physics, walker = env.unwrapped.physics, HeuristicWalker()
+        adr = physics.index.knee_gap_qpos.reshape(2, 2)
+        before = obs[[8, 13]]
+        for _ in range(steps):
+            obs, _, terminated, truncated, _ = env.step(walker(obs))
+            gaps = np.hypot(*physics.batch.bind("qpos")[0][adr].T)
+            now = obs[[8, 13]]
+            for leg in range(2):
+                (at if before[leg] == 0 and now[leg] == 1 else elsewhere).append(gaps[leg])
+            before = now
+            if terminated or truncated:
+                break
+        env.close()
+    return np.array(at), np.array(elsewhere)
+
+
+def start_errors(seeds: range, kwargs: dict) -> tuple[np.ndarray, np.ndarray]:
+    """Max |difference| of observation entries 0-13 from Box2D's: at ``reset()``, per seed, and
+    after the first step, per (seed, action) for a zero and three uniform random actions."""
+    rng = np.random.default_rng(0)
+    at_reset, first = [], []
+    for seed in seeds:
+        actions = [np.zeros(4)] + [rng.uniform(-1, 1, 4) for _ in range(3)]
+        for k, action in enumerate(actions):
+            box2d, ours = gym.make(BOX2D_ID), gym.make(LATEST_ID, **kwargs)
+            b, o = box2d.reset(seed=seed)[0], ours.reset(seed=seed)[0]
+            if k == 0:
+                at_reset.append(np.abs(b[:14] - o[:14]).max())
+            action = action.astype(np.float32)
+            b, o = box2d.step(action)[0], ours.step(action)[0]
+            first.append(np.abs(b[:14] - o[:14]).max())
+            box2d.close(), ours.close()
+    return np.array(at_reset), np.array(first)
+
+
+def seed_range(text: str) -> range:
+    lo, hi = map(int, text.split(":"))
+    return range(lo, hi)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    parser.add_argument("--fit-seeds", type=seed_range, default=range(0, 6), help="lo:hi (0:6)")
+    parser.add_argument("--ranges", type=seed_range, nargs="*", default=[range(0, 100)])
+    parser.add_argument("--start-seeds", type=seed_range, default=range(0, 40))
+    args = parser.parse_args()
+    seeds = args.fit_seeds
+    runs = record_box2d_runs(("heuristic",), seeds, 600)
+    runs += walker_runs("ppo-icm", range(seeds.start, seeds.start + max(1, len(seeds) // 2)), 600)
+    print(f"One-step errors from Box2D's states (heuristic seeds {seeds.start}-{seeds.stop - 1}, "
+          f"ppo-icm on half as many), RMS in each quantity's units:")  # fmt: skip
+    names = ["knee speed at landings", "elsewhere", "mean squared scaled", *STATE_SCALES]
+    rows = {}
+    for env_id, kwargs in IDS.items():
+        residual = TransitionResidual(runs, horizon=1, stride=1, **kwargs)
+        assert residual.env.spec.id == LATEST_ID
+        errors = residual.errors_in_units()[:, 0]
+        residual.env.close()
+        rows[env_id] = [*summarize(errors, runs), *np.sqrt(np.mean(errors**2, axis=0))]
+    print("| quantity | " + " | ".join(IDS) + " | v2 / v1 |")
+    print("|---|" + "---|" * (len(IDS) + 1))
+    v1, v2 = (np.array(rows[i]) for i in IDS)
+    for k, name in enumerate(names):
+        print(f"| {name} | {v1[k]:.4f} | {v2[k]:.4f} | {v2[k] / v1[k]:.3f} |")
+    print()
+    at, elsewhere = knee_gaps(seeds)
+    print(f"The candidate's knee gaps along its heuristic walk (seeds {seeds.start}-"
+          f"{seeds.stop - 1}): {100 * at.mean():.2f} cm at {len(at)} landings, "
+          f"{100 * elsewhere.mean():.2f} cm elsewhere (Box2D: 2.1 and 0.14)")  # fmt: skip
+    s = args.start_seeds
+    for name, kwargs in CANDIDATES.items():
+        at_reset, first = start_errors(s, kwargs)
+        print(f"{name}, start on seeds {s.start}-{s.stop - 1}: reset observation 0-13 within "
+              f"1e-4 of Box2D's on {np.mean(at_reset <= 1e-4):.2f} of seeds (largest "
+              f"{at_reset.max():.2g}); after the first step within 0.05 on "
+              f"{np.mean(first <= 0.05):.2f} of (seed, action) pairs "
+              f"(median {np.median(first):.3f})")  # fmt: skip
+    print()
+    for r in args.ranges:
+        box2d = box2d_in_fresh_envs(list(r))
+        for name, kwargs in CANDIDATES.items():
+            env = gym.make(LATEST_ID, **kwargs)
+            episodes = [run_episode(env, "heuristic", seed) for seed in r]
+            env.close()
+            print(f"{name}, heuristic seeds {r.start}-{r.stop - 1}: "
+                  f"{versus_box2d(box2d, episodes)}", flush=True)  # fmt: skip
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,152 @@
+"""The v2 candidate's landing (bipedal_mj.landing, ``toi_landing=True``): knees that open and
+close, a callback that leaves every other model alone."""
+
+from __future__ import annotations
+
+import ctypes
+import pickle
+
+import gymnasium as gym
+import mujoco
+import numpy as np
+import pytest
+
+import bipedal_mj  # noqa: F401  (registers the ids)
+from bipedal_mj import landing
+from bipedal_mj.heuristic import HeuristicWalker
+from bipedal_mj.registration import LATEST_HARDCORE_ID, LATEST_ID, V2_CANDIDATE_KWARGS
+
+V2 = "v2"  # the candidate: the latest id with V2_CANDIDATE_KWARGS
+V2_HARDCORE = "v2-hardcore"
+
+
+def make(name: str) -> gym.Env:
+    if name == V2:
+        return gym.make(LATEST_ID, **V2_CANDIDATE_KWARGS)
+    if name == V2_HARDCORE:
+        return gym.make(LATEST_HARDCORE_ID, **V2_CANDIDATE_KWARGS)
+    return gym.make(name)
+
+
+def knee_gaps(env: gym.Env) -> np.ndarray:
+    """(2,): how far each knee's two anchors are apart (its slides' offsets)."""
+    physics = env.unwrapped.physics
+    data = physics.batch.bind("qpos")[0]
+    model = physics.model
+    gaps = []
+    for knee in landing.KNEES:
+        adr = [model.jnt_qposadr[model.joint(f"{knee}_{a}").id] for a in "xz"]
+        gaps.append(float(np.hypot(*data[adr])))
+    return np.array(gaps)
+
+
+def heuristic_walk(env_id: str, seed: int, steps: int) -> tuple[list, list, list]:
+    env = make(env_id)
+    obs, _ = env.reset(seed=seed)
+    walker, observations, gaps, flags = HeuristicWalker(), [obs], [], [obs[[8, 13]]]
+    for _ in range(steps):
+        obs, _, terminated, truncated, _ = env.step(walker(obs))
+        observations.append(obs)
+        flags.append(obs[[8, 13]])
+        if env_id == V2:
+            gaps.append(knee_gaps(env))
+        if terminated or truncated:
+            break
+    env.close()
+    return observations, gaps, flags
+
+
+def test_a_landing_knee_opens_and_closes():
+    """Box2D's knee anchors part by 2.1 cm on average at a landing and 0.14 cm elsewhere."""
+    _, gaps, flags = heuristic_walk(V2, seed=0, steps=300)
+    gaps, flags = np.array(gaps), np.array(flags)
+    landings = (flags[:-1] == 0) & (flags[1:] == 1)  # off the ground, then on it
+    at_landings = gaps[landings]
+    elsewhere = gaps[~landings]
+    assert landings.sum() >= 5
+    assert at_landings.mean() > 5 * np.median(elsewhere), "landing knees should come apart"
+    assert np.median(elsewhere) < 3e-3, "a knee away from a landing should stay (nearly) closed"
+    # The knee's equality pulls an opened knee together within a few steps.
+    shrink = [
+        gaps[t + 1 : t + 6, leg].min() / gaps[t, leg]
+        for t, leg in zip(*np.nonzero(landings), strict=True)
+        if gaps[t, leg] > 5e-3 and t + 6 <= len(gaps)
+    ]
+    assert len(shrink) >= 3 and np.median(shrink) < 0.6
+
+
+def test_v1_steps_as_before_beside_the_v2_candidate():
+    alone, _, _ = heuristic_walk(LATEST_ID, seed=3, steps=150)
+    heuristic_walk(V2, seed=3, steps=50)
+    again, _, _ = heuristic_walk(LATEST_ID, seed=3, steps=150)
+    np.testing.assert_array_equal(np.array(alone), np.array(again))
+
+
+def test_v2_envs_interleaved_step_as_alone():
+    alone, _, _ = heuristic_walk(V2, seed=5, steps=120)
+    envs = [make(i) for i in (V2, LATEST_ID, V2_HARDCORE)]
+    observations = [env.reset(seed=5)[0] for env in envs]
+    walkers = [HeuristicWalker() for _ in envs]
+    first = [observations[0]]
+    for _ in range(len(alone) - 1):
+        for k, env in enumerate(envs):
+            observations[k] = env.step(walkers[k](observations[k]))[0]
+        first.append(observations[0])
+    np.testing.assert_array_equal(np.array(alone), np.array(first))
+
+
+def walker2d_run(steps: int = 200) -> np.ndarray:
+    env = gym.make("Walker2d-v5")
+    env.reset(seed=1)
+    rng = np.random.default_rng(0)
+    states = []
+    for _ in range(steps):
+        obs, *_ = env.step(rng.uniform(-1, 1, 6))
+        states.append(obs)
+    env.close()
+    return np.array(states)
+
+
+def test_the_callback_leaves_other_models_alone():
+    pytest.importorskip("gymnasium.envs.mujoco.walker2d_v5")
+    before = walker2d_run()
+    heuristic_walk(V2, seed=0, steps=30)  # compiles and installs the callback
+    np.testing.assert_array_equal(before, walker2d_run())
+    with landing.installed():  # even while it is MuJoCo's mjcb_passive
+        np.testing.assert_array_equal(before, walker2d_run())
+
+
+def test_a_users_passive_callback_is_put_back():
+    calls = []
+    user = ctypes.CFUNCTYPE(None, ctypes.c_void_p, ctypes.c_void_p)(lambda m, d: calls.append(1))
+    mujoco.set_mjcb_passive(user)
+    try:
+        heuristic_walk(V2, seed=0, steps=5)
+        model = mujoco.MjModel.from_xml_string("<mujoco/>")
+        mujoco.mj_step(model, mujoco.MjData(model))
+        assert calls, "the user's callback should be installed again after the env's step"
+    finally:
+        mujoco.set_mjcb_passive(None)
+
+
+def test_v2_snapshot_and_pickle_continue_exactly():
+    """Mid-walk (knees opening and closing), a snapshot and a pickled copy go on exactly."""
+    env = make(V2).unwrapped
+    obs, _ = env.reset(seed=2)
+    walker = HeuristicWalker()
+    for _ in range(60):
+        obs = env.step(walker(obs))[0]
+    copy, state, saved = pickle.loads(pickle.dumps(env)), env.physics.get_state(), (obs, walker)
+    saved = pickle.loads(pickle.dumps(saved))
+
+    def walk(env: gym.Env, obs: np.ndarray, walker: HeuristicWalker) -> np.ndarray:
+        seen = []
+        for _ in range(40):
+            obs = env.step(walker(obs))[0]
+            seen.append(obs)
+        return np.array(seen)
+
+    ahead = walk(env, *pickle.loads(pickle.dumps(saved)))
+    env.physics.set_state(state)
+    np.testing.assert_array_equal(ahead, walk(env, *pickle.loads(pickle.dumps(saved))))
+    np.testing.assert_array_equal(ahead, walk(copy, *saved))
