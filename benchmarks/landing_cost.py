@@ -14,7 +14,7 @@ import argparse
 import statistics
 
 from bipedal_mj.registration import LATEST_ID, V2_CANDIDATE_KWARGS
-from bipedal_mj.throughput import NATIVE, SAME_STEP, single_env, vector_env
+from bipedal_mj.throughput import NATIVE, single_env, vector_env
 
 
 def main() -> None:
@@ -31,7 +31,7 @@ def main() -> None:
         for name, kwargs in variants.items():
             rates[name]["single"] = single_env(LATEST_ID, args.steps // 4, **kwargs)[0]
             for n in args.sizes:
-                vector = {**SAME_STEP, "nthread": args.threads, **kwargs}
+                vector = {"nthread": args.threads, **kwargs}
                 rates[name][f"N={n}"] = vector_env(LATEST_ID, n, NATIVE, vector, args.steps)[0]
         for config in rates["v1"]:
             v1, candidate = rates["v1"][config], rates["candidate"][config]
