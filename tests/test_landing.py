@@ -150,3 +150,24 @@ def test_v2_snapshot_and_pickle_continue_exactly():
     env.physics.set_state(state)
     np.testing.assert_array_equal(ahead, walk(env, *pickle.loads(pickle.dumps(saved))))
     np.testing.assert_array_equal(ahead, walk(copy, *saved))
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"toi_landing": "yes"}, "toi_landing must be True or False"),
+        ({"toi_landing": True, "start": "spawn"}, "start must be one of"),
+        ({"start": "reset"}, 'start="reset" needs toi_landing=True'),
+    ],
+)
+def test_bad_landing_keywords_raise(kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        gym.make(LATEST_ID, **kwargs)
+
+
+def test_reset_start_gives_box2ds_reset_observation():
+    pytest.importorskip("Box2D")
+    for seed in (1000, 1001):
+        box2d = gym.make("BipedalWalker-v3").reset(seed=seed)[0]
+        ours = gym.make(LATEST_ID, toi_landing=True, start="reset").reset(seed=seed)[0]
+        np.testing.assert_allclose(ours[:14], box2d[:14], atol=1e-4)
