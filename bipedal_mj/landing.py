@@ -6,7 +6,8 @@ during the step and stops it with its contacts alone: the TOI island holds the t
 the static ground, never a joint. A lower leg that lands is so stopped while the rest of the
 walker moves on, its knee joint comes apart, and the next step's solver pulls it together.
 
-PlanarBiped-v2 copies that in three parts, all inside MuJoCo's step:
+The v2 candidate (``toi_landing=True``; registered as PlanarBiped-v2 once it meets issue 27's
+goals, ``docs/versions.md``) copies that in three parts, all inside MuJoCo's step:
 
 - ``open_knees`` gives each lower leg two slide dofs (x, z) beside its knee hinge, held at 0 by
   a stiff soft joint equality: the knee can come apart and is pulled back.

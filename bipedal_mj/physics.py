@@ -85,6 +85,9 @@ class BipedPhysics:
       (a landing: at the end of the step it lands in) and off when it stops touching any piece,
       even if it still touches another (so a foot standing across two ground segments can read
       0). ``"touching"`` reads whether the leg touched the ground when the step began.
+    - ``toi_landing``: knees that can open and Box2D's landing stop (``bipedal_mj.landing``).
+    - ``start``: ``"settled"`` (Box2D's state a step after its reset) or ``"reset"`` (where its
+      reset returns, knees apart; with ``toi_landing`` only).
     - ``xml_file``: the walker's MJCF (None: ``envs/planar_biped.xml``).
 
     Args:
