@@ -40,9 +40,13 @@ def assert_same_info(a: dict, b: dict) -> None:
             assert np.array_equal(a[key], b[key]), key
 
 
-def test_steps_exactly_as_n_single_envs_through_resets_and_truncations():
+@pytest.mark.parametrize(
+    "landing", [{}, {"toi_landing": True}, {"toi_landing": True, "start": "reset"}]
+)
+def test_steps_exactly_as_n_single_envs_through_resets_and_truncations(landing):
     n, limit = 6, 60  # a short time limit so that truncations happen too
-    ours, theirs = native(n, max_episode_steps=limit), synced(n, max_episode_steps=limit)
+    ours = native(n, max_episode_steps=limit, **landing)
+    theirs = synced(n, max_episode_steps=limit, **landing)
     obs_a, info_a = ours.reset(seed=11)
     obs_b, info_b = theirs.reset(seed=11)
     assert np.array_equal(obs_a, obs_b)
