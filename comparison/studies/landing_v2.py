@@ -9,10 +9,14 @@ Three measurements, v1 and the candidate (``PlanarBiped-v1`` with ``toi_landing=
 - the knees' gaps along the candidate's own heuristic walk (Box2D: 2.1 cm at landings, 0.14 cm
   elsewhere) and the start: ``reset()``'s observation against Box2D's, and the first step's
   under a zero and three uniform random actions;
+- how the errors grow over ``--horizon`` steps of Box2D's actions from Box2D's states (open
+  loop; windows every 5 steps): the step the one-step table stops at, and the ones after it,
+  where an opened knee is closing;
 - Gymnasium's heuristic walker on each against Box2D's (a fresh Box2D env per seed): Welch's t
   of return, distance and speed, the two-proportion z of the fall rate, MuJoCo minus Box2D.
 
     python -m comparison.studies.landing_v2 [--fit-seeds 0:6] [--ranges 0:100] [--start-seeds 0:40]
+        [--parts one-step gaps start growth heuristic] [--horizon 10]
 
 Settings are chosen on the fit's seeds and the heuristic's seeds 0-299; a report on the test
 seeds is ``--ranges 1000:2000 --start-seeds 1000:2000``.
@@ -40,6 +44,8 @@ CANDIDATES = {
     "v2 candidate, start=reset": {**V2_CANDIDATE_KWARGS, "start": "reset"},
 }
 IDS = dict(list(CANDIDATES.items())[:2])  # the one-step table starts from Box2D's states
+PARTS = ("one-step", "gaps", "start", "growth", "heuristic")
+GROWTH = ("y", "angle", "angular_velocity", "vx", "vy", "knee_1_angle")
 
 
 def knee_gaps(seeds: range, steps: int = 600) -> tuple[np.ndarray, np.ndarray]:
@@ -97,10 +103,28 @@ def main() -> None:
     parser.add_argument("--fit-seeds", type=seed_range, default=range(0, 6), help="lo:hi (0:6)")
     parser.add_argument("--ranges", type=seed_range, nargs="*", default=[range(0, 100)])
     parser.add_argument("--start-seeds", type=seed_range, default=range(0, 40))
+    parser.add_argument("--parts", nargs="+", choices=PARTS, default=list(PARTS))
+    parser.add_argument("--horizon", type=int, default=10)
     args = parser.parse_args()
     seeds = args.fit_seeds
     runs = record_box2d_runs(("heuristic",), seeds, 600)
     runs += walker_runs("ppo-icm", range(seeds.start, seeds.start + max(1, len(seeds) // 2)), 600)
+    if "one-step" in args.parts:
+        one_step_table(runs, seeds)
+    if "gaps" in args.parts:
+        at, elsewhere = knee_gaps(seeds)
+        print(f"The candidate's knee gaps along its heuristic walk (seeds {seeds.start}-"
+              f"{seeds.stop - 1}): {100 * at.mean():.2f} cm at {len(at)} landings, "
+              f"{100 * elsewhere.mean():.2f} cm elsewhere (Box2D: 2.1 and 0.14)")  # fmt: skip
+    if "start" in args.parts:
+        start_table(args.start_seeds)
+    if "growth" in args.parts:
+        growth_table(runs, seeds, args.horizon)
+    if "heuristic" in args.parts:
+        heuristic_table(args.ranges)
+
+
+def one_step_table(runs: list, seeds: range) -> None:
     print(f"One-step errors from Box2D's states (heuristic seeds {seeds.start}-{seeds.stop - 1}, "
           f"ppo-icm on half as many), RMS in each quantity's units:")  # fmt: skip
     names = ["knee speed at landings", "elsewhere", "mean squared scaled", *STATE_SCALES]
@@ -116,12 +140,9 @@ def main() -> None:
     v1, v2 = (np.array(rows[i]) for i in IDS)
     for k, name in enumerate(names):
         print(f"| {name} | {v1[k]:.4f} | {v2[k]:.4f} | {v2[k] / v1[k]:.3f} |")
-    print()
-    at, elsewhere = knee_gaps(seeds)
-    print(f"The candidate's knee gaps along its heuristic walk (seeds {seeds.start}-"
-          f"{seeds.stop - 1}): {100 * at.mean():.2f} cm at {len(at)} landings, "
-          f"{100 * elsewhere.mean():.2f} cm elsewhere (Box2D: 2.1 and 0.14)")  # fmt: skip
-    s = args.start_seeds
+
+
+def start_table(s: range) -> None:
     for name, kwargs in CANDIDATES.items():
         at_reset, first = start_errors(s, kwargs)
         print(f"{name}, start on seeds {s.start}-{s.stop - 1}: reset observation 0-13 within "
@@ -129,8 +150,29 @@ def main() -> None:
               f"{at_reset.max():.2g}); after the first step within 0.05 on "
               f"{np.mean(first <= 0.05):.2f} of (seed, action) pairs "
               f"(median {np.median(first):.3f})")  # fmt: skip
-    print()
-    for r in args.ranges:
+
+
+def growth_table(runs: list, seeds: range, horizon: int) -> None:
+    print(f"Error growth over {horizon} steps of Box2D's actions from its states (heuristic seeds "
+          f"{seeds.start}-{seeds.stop - 1} and ppo-icm, windows every 5 steps), RMS:")  # fmt: skip
+    names = list(STATE_SCALES)
+    print("| after step | " + " | ".join(f"{q}: v1 / candidate" for q in GROWTH) + " |")
+    print("|---|" + "---|" * len(GROWTH))
+    rms = {}
+    for env_id, kwargs in IDS.items():
+        residual = TransitionResidual(runs, horizon=horizon, stride=5, **kwargs)
+        rms[env_id] = np.sqrt(np.mean(residual.errors_in_units() ** 2, axis=0))
+        residual.env.close()
+    v1, candidate = (rms[i] for i in IDS)
+    for k in sorted({0, 1, 2, 4, horizon - 1} & set(range(horizon))):
+        cells = [
+            f"{v1[k, names.index(q)]:.4f} / {candidate[k, names.index(q)]:.4f}" for q in GROWTH
+        ]
+        print(f"| {k + 1} | " + " | ".join(cells) + " |")
+
+
+def heuristic_table(ranges: list[range]) -> None:
+    for r in ranges:
         box2d = box2d_in_fresh_envs(list(r))
         for name, kwargs in CANDIDATES.items():
             env = gym.make(LATEST_ID, **kwargs)
