@@ -202,7 +202,7 @@ class BipedPhysics:
         expected = self._time + (self.frame_skip - 0.5) * self.model.opt.timestep
         if self._landing is None:
             record = self.batch.rollout(self.frame_skip, record=("sensordata",), out=self._record)
-        else:  # a new control step: knees closed, every leg's landing still to come
+        else:  # a new control step: the knees' equalities on again, no leg stopped yet
             self._eq_active[:] = 1
             self._userdata[:, self._landing.SUBSTEP] = 0.0
             with self._landing.installed():
