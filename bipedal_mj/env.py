@@ -103,7 +103,8 @@ class PlanarBipedEnv(TaskEnv, gym.Env):
     | ``contact_flag`` | ``"box2d"`` | ``"box2d"``: Box2D's listener (on within a landing's step, |
     |  |  | off when any contact ends); ``"touching"``: touched at the step's start |
     | ``toi_landing`` | ``False`` | Box2D's landing (``bipedal_mj.landing``): knees that can come |
-    |  |  | apart, and a lower leg that lands stopped by its contact alone (v2: True) |
+    |  |  | apart, and a lower leg that lands stopped by its contact alone (the v2 |
+    |  |  | candidate, ``docs/versions.md``; not yet an id) |
     | ``start`` | ``"settled"`` | ``"settled"``: Box2D's state one step after its reset returns |
     |  |  | (legs settled); ``"reset"``: where its reset returns, knees still apart, so that |
     |  |  | ``reset()`` gives Box2D's observation (needs ``toi_landing``) |

@@ -24,13 +24,19 @@ goals, ``docs/versions.md``) copies that in three parts, all inside MuJoCo's ste
 
 The callback reads everything from the simulation's ``userdata`` (its layout below), which the
 physics writes at each reset and each step; any other model (no ``userdata`` of this size, or
-without the marker) passes through it untouched, and the physics installs it only around its
-own step and puts back whatever was installed before.
+without the marker) passes through it untouched, and so does a PlanarBiped simulation outside
+the env's own step (its substep counter is -1 then: a ``forward`` at a reset or a restore, or a
+copy stepped by hand). The physics installs it only around its own step and puts back whatever
+was installed before. The callback runs once per ``mj_step`` (the Euler integrator's), after
+the velocities are known: its velocity change is seen by the constraint solver of the same
+substep, while the equality it switches off leaves that substep's constraint rows as they were
+made, so the release takes effect from the next substep on.
 """
 
 from __future__ import annotations
 
 import ctypes
+from collections.abc import Iterator
 from contextlib import contextmanager
 from functools import cache
 
@@ -53,9 +59,10 @@ FRICTION = float(np.sqrt(0.2 * 2.5))  # Box2D mixes the legs' 0.2 and the ground
 # Box2D's polygons touch (a contact is made and solved with the step) within their two skins.
 BOX2D_TOUCHING = 2 * 0.01
 # The equality that pulls an opened knee together. Chosen on the one-step seeds 0-5
-# (comparison.studies.landing_v2): a time constant of 0.02 s gives the knees Box2D's gaps
-# (1.8 cm at landings, 0.13 cm elsewhere; Box2D 2.1 and 0.14) at the one-step error of 0.04 s
-# (mean squared scaled 0.836 both); 0.01 s keeps them shut (0.5 cm) and costs 0.922.
+# (comparison.studies.landing_v2): with a time constant of 0.02 s the knees part by 1.77 cm at
+# landings and 0.15 cm elsewhere (Box2D: 2.1 and 0.14, docs/logs/landing_v2-2026-12-19.txt),
+# with the one-step error of 0.04 s (mean squared scaled 0.836 with either); 0.01 s keeps
+# them nearly shut (0.5 cm at landings) and gives 0.922.
 KNEE_SOLREF = (0.02, 1.0)
 RELEASE_KNEE = True  # a stopped leg's knee equality stays off for the rest of the control step
 HOLD_MOTOR = True  # a stopped leg's knee motor holds the speed the stop left
@@ -63,6 +70,8 @@ IMPULSE_ITERATIONS = 60
 
 # userdata layout (float64): the header, then one block per lower leg.
 MAGIC = 27182.8  # marks a PlanarBiped model's userdata
+MARK = 0  # where MAGIC is
+OUTSIDE_STEP = -1.0  # SUBSTEP's value outside the env's own rollout: the callback does nothing
 SUBSTEP, DT, MU, TARGET, TOUCHING, ROOT, RELEASE, HOLD = 1, 2, 3, 4, 5, 6, 7, 8
 HEADER = 9
 (PROBE, BODY, MASS, INERTIA, JOINT_X, JOINT_Z, JOINT_HINGE, DOF_X, DOF_Z, DOF_HINGE, ROTOR,
@@ -101,11 +110,15 @@ def userdata_row(model: mujoco.MjModel, touching: float = BOX2D_TOUCHING) -> np.
     closer to the ground than ``touching`` as a control step begins is on it (Box2D's skins)."""
 
     def find(obj: mujoco.mjtObj, name: str) -> int:
-        return mujoco.mj_name2id(model, obj, name)
+        found = mujoco.mj_name2id(model, obj, name)
+        if found < 0:
+            kind = obj.name.removeprefix("mjOBJ_").lower()
+            raise ValueError(f"the walker's model has no {kind} named {name!r} for its landing")
+        return found
 
     obj = mujoco.mjtObj
     row = np.zeros(N_USERDATA)
-    row[[0, DT, MU]] = MAGIC, model.opt.timestep, FRICTION
+    row[[MARK, SUBSTEP, DT, MU]] = MAGIC, OUTSIDE_STEP, model.opt.timestep, FRICTION
     row[[TARGET, TOUCHING]] = TOI_SEPARATION, touching
     row[ROOT] = model.body_rootid[find(obj.mjOBJ_BODY, LEGS[0])]
     row[RELEASE], row[HOLD] = float(RELEASE_KNEE), float(HOLD_MOTOR)
@@ -115,13 +128,21 @@ def userdata_row(model: mujoco.MjModel, touching: float = BOX2D_TOUCHING) -> np.
         joints = [find(obj.mjOBJ_JOINT, j) for j in (f"{knee}_x", f"{knee}_z", knee)]
         block[PROBE] = find(obj.mjOBJ_GEOM, f"{leg}_probe")
         block[BODY], block[MASS] = body, model.body_mass[body]
-        # The box's inertia about the plane's normal: its body frame keeps y along -y.
-        block[INERTIA] = model.body_inertia[body][1]
+        block[INERTIA] = inertia_about_y(model, body)
         block[[JOINT_X, JOINT_Z, JOINT_HINGE]] = joints
         block[[DOF_X, DOF_Z, DOF_HINGE]] = model.jnt_dofadr[joints]
         block[ROTOR] = model.jnt_dofadr[find(obj.mjOBJ_JOINT, f"rotor_{knee}")]
         block[[EQ_X, EQ_Z]] = [find(obj.mjOBJ_EQUALITY, f"{knee}_{a}") for a in "xz"]
     return row
+
+
+def inertia_about_y(model: mujoco.MjModel, body: int) -> float:
+    """``body``'s moment of inertia about the y axis of its frame (the plane's normal), from its
+    principal moments and their frame."""
+    axes = np.zeros(9)
+    mujoco.mju_quat2Mat(axes, model.body_iquat[body])
+    axes = axes.reshape(3, 3)  # columns: the principal axes in the body frame
+    return float(axes[1] @ (model.body_inertia[body] * axes[1]))
 
 
 # -- the compiled callback ----------------------------------------------------------------------
@@ -155,7 +176,6 @@ _D_CVEL, _D_SUBTREE = _D["cvel"], _D["subtree_com"]
 _C_SIZE = mj_layout.size("mjContact")
 _C_DIST, _C_POS = mj_layout.offset("mjContact", "dist"), mj_layout.offset("mjContact", "pos")
 _C_FRAME, _C_GEOM = mj_layout.offset("mjContact", "frame"), mj_layout.offset("mjContact", "geom")
-_C_EXCLUDE = mj_layout.offset("mjContact", "exclude")
 
 
 @numba.njit(inline="always")
@@ -169,7 +189,7 @@ def _doubles(address, n):  # pragma: no cover (compiled)
 
 
 @numba.njit(inline="always")
-def _field(base, offset):  # pragma: no cover (compiled): the pointer stored at base + offset
+def _pointer_at(base, offset):  # pragma: no cover (compiled): the pointer stored at base + offset
     return numba.carray(_pointer(base + offset), (1,), np.int64)[0]
 
 
@@ -207,14 +227,14 @@ def _passive(m, d):  # pragma: no cover (compiled)
     if _int(_address(m) + _M_NUSERDATA) != N_USERDATA:
         return
     base = _address(d)
-    user = _doubles(_field(base, _D_USERDATA), N_USERDATA)
-    if user[0] != MAGIC:
+    user = _doubles(_pointer_at(base, _D_USERDATA), N_USERDATA)
+    if user[MARK] != MAGIC or user[SUBSTEP] < 0.0:
         return
     first = user[SUBSTEP] == 0.0
     user[SUBSTEP] += 1.0
-    qvel = _doubles(_field(base, _D_QVEL), _int(_address(m) + _M_NV))
+    qvel = _doubles(_pointer_at(base, _D_QVEL), _int(_address(m) + _M_NV))
     ncon = _int(base + _D_NCON)
-    contacts = _field(base, _D_CONTACT)
+    contacts = _pointer_at(base, _D_CONTACT)
     for k in range(2):
         leg = user[HEADER + k * LEG_BLOCK : HEADER + (k + 1) * LEG_BLOCK]
         probe, body = int(leg[PROBE]), int(leg[BODY])
@@ -243,10 +263,10 @@ def _is_probe(at, probe):  # pragma: no cover (compiled)
 
 @numba.njit
 def _stop_if_landing(base, user, leg, qvel, contacts, ncon, probe, body):  # pragma: no cover
-    xipos = _doubles(_field(base, _D_XIPOS) + 24 * body, 3)
+    xipos = _doubles(_pointer_at(base, _D_XIPOS) + 24 * body, 3)
     root = int(user[ROOT])
-    anchor = _doubles(_field(base, _D_SUBTREE) + 24 * root, 3)
-    cvel = _doubles(_field(base, _D_CVEL) + 48 * body, 6)  # rot, lin at the root's subtree com
+    anchor = _doubles(_pointer_at(base, _D_SUBTREE) + 24 * root, 3)
+    cvel = _doubles(_pointer_at(base, _D_CVEL) + 48 * body, 6)  # rot, lin at the root's subtree com
     omega = cvel[1]
     # The centre of mass's velocity: lin + rot x (com - reference point), in x and z.
     ox, oz = xipos[0] - anchor[0], xipos[2] - anchor[2]
@@ -278,14 +298,14 @@ def _stop_if_landing(base, user, leg, qvel, contacts, ncon, probe, body):  # pra
         if ahead < user[TOUCHING] and count < MAX_POINTS:
             rx[count], rz[count], nx[count], nz[count] = r_x, r_z, n_x, n_z
             count += 1
-    if not hit:
+    if not hit or count == 0:  # nothing to stop it with (a leg moving off again)
         return
     v = np.array([vx, vz, omega])
     stop_alone(leg[MASS], leg[INERTIA], rx, rz, nx, nz, count, user[MU], v)
     # The change goes into the leg's own dofs (slide x, slide z, hinge): columns of the map from
     # them to its centre of mass's (vx, vz, omega).
-    axes = _field(base, _D_XAXIS)
-    anchors = _field(base, _D_XANCHOR)
+    axes = _pointer_at(base, _D_XAXIS)
+    anchors = _pointer_at(base, _D_XANCHOR)
     a = np.zeros((3, 3))
     for j in range(3):
         joint = int(leg[JOINT_X + j])
@@ -305,7 +325,7 @@ def _stop_if_landing(base, user, leg, qvel, contacts, ncon, probe, body):  # pra
         qvel[int(leg[ROTOR])] = qvel[int(leg[DOF_HINGE])]
     if user[RELEASE] != 0.0:
         last = int(max(leg[EQ_X], leg[EQ_Z]))
-        eq = numba.carray(_pointer(_field(base, _D_EQ)), (last + 1,), np.uint8)
+        eq = numba.carray(_pointer(_pointer_at(base, _D_EQ)), (last + 1,), np.uint8)
         eq[int(leg[EQ_X])] = 0
         eq[int(leg[EQ_Z])] = 0
     leg[STOPPED] = 1.0
@@ -330,14 +350,18 @@ def _solve3(a, b):  # pragma: no cover (compiled): a 3x3 system by Cramer's rule
 
 
 @cache
+def _compiled() -> numba.core.ccallback.CFunc:
+    # Kept (cached) for the process's life: MuJoCo holds a pointer into its machine code.
+    return numba.cfunc(types.void(types.voidptr, types.voidptr))(_passive)
+
+
 def callback() -> ctypes._CFuncPtr:
-    """The compiled ``mjcb_passive`` (compiled on first use, about a second)."""
-    compiled = numba.cfunc(types.void(types.voidptr, types.voidptr))(_passive)
-    return compiled.ctypes
+    """The compiled ``mjcb_passive`` (compiled on first use: about 7 s)."""
+    return _compiled().ctypes
 
 
 @contextmanager
-def installed():
+def installed() -> Iterator[None]:
     """``callback()`` as MuJoCo's mjcb_passive for the duration, then whatever was before."""
     before = mujoco.get_mjcb_passive()
     mujoco.set_mjcb_passive(callback())

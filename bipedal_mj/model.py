@@ -152,8 +152,10 @@ def build_model(
     # slices (views), so a model file must keep this layout.
     walker = [obj_id(mujoco.mjtObj.mjOBJ_JOINT, j) for j in WALKER_JOINTS]
     walker_qpos, walker_qvel = model.jnt_qposadr[walker].copy(), model.jnt_dofadr[walker].copy()
-    in_order = (np.diff(walker_qpos) > 0).all() and walker_qpos[0] == 0
-    if not in_order or (not open_knees and list(walker_qpos) != list(range(len(walker)))):
+    in_order = all((np.diff(adr) > 0).all() and adr[0] == 0 for adr in (walker_qpos, walker_qvel))
+    first = list(range(len(walker)))
+    at_start = list(walker_qpos) == first and list(walker_qvel) == first
+    if not in_order or (not open_knees and not at_start):
         raise ValueError(
             f"the walker's model {path} must begin qpos and qvel with the joints "
             f"{', '.join(WALKER_JOINTS)}, in that order"

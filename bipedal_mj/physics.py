@@ -209,6 +209,9 @@ class BipedPhysics:
                 record = self.batch.rollout(
                     self.frame_skip, record=("sensordata",), out=self._record
                 )
+            # Outside this rollout (a forward at a reset or restore, a copy stepped by hand)
+            # the callback leaves the walkers alone.
+            self._userdata[:, self._landing.SUBSTEP] = self._landing.OUTSIDE_STEP
         sensors = record["sensordata"]
         self._legs.update(sensors, self._tile_pieces)
         hull_contact, diverged = np.empty(self.n, dtype=bool), np.empty(self.n, dtype=bool)
@@ -379,6 +382,10 @@ class WalkerColumns:
     def __init__(self, field: np.ndarray, columns: np.ndarray) -> None:
         self.field, self.columns = field, columns
         self.shape = (field.shape[0], len(columns))
+        self.ndim, self.dtype = 2, field.dtype
+
+    def copy(self) -> np.ndarray:
+        return self.field[:, self.columns].copy()
 
     def __len__(self) -> int:
         return self.shape[0]
@@ -389,8 +396,12 @@ class WalkerColumns:
     def _where(self, key) -> tuple[tuple, tuple[int, ...], tuple[int, int]]:
         """numpy's index of ``key`` into the field, the shape ``self[key]`` has, and the
         (rows, columns) block it covers."""
+        if isinstance(key, tuple) and len(key) != 2:
+            raise IndexError(f"the walker's coordinates take [rows] or [rows, cols], got {key!r}")
         rows, cols = key if isinstance(key, tuple) else (key, slice(None))
         rows, cols = np.arange(self.shape[0])[rows], self.columns[cols]
+        if np.ndim(rows) > 1 or np.ndim(cols) > 1:
+            raise IndexError("the walker's coordinates take integers, slices or 1-d index arrays")
         shape = np.shape(rows) + np.shape(cols)
         block = (np.size(rows), np.size(cols))
         return np.ix_(np.atleast_1d(rows), np.atleast_1d(cols)), shape, block

@@ -1,6 +1,6 @@
 """The v2 candidate (Box2D's landing, ``bipedal_mj.landing``) against PlanarBiped-v1, beside Box2D.
 
-Three measurements, v1 and the candidate (``PlanarBiped-v1`` with ``toi_landing=True``; with
+Four measurements, v1 and the candidate (``PlanarBiped-v1`` with ``toi_landing=True``; with
 ``start="reset"`` too where named) side by side:
 
 - the one-step table: from Box2D's states of the heuristic walker's walk and ``ppo-icm``'s, each
