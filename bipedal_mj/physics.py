@@ -193,6 +193,8 @@ class BipedPhysics:
         walker = self.index.rotor_dofs.start  # the rotors follow the walker's dofs
         self._qpos_all[i, :walker], self._qvel_all[i, :walker] = 0.0, 0.0
         self.qpos[i], self.qvel[i] = qpos, qvel
+        if self._landing is not None:  # no leg stopped, the knees' equalities on
+            self._userdata[i], self._eq_active[i] = self._userdata_row, 1
 
     def step(self, actions: np.ndarray) -> StepEvents:
         """Advance every walker one control step under ``actions``, (n, 4) clipped to [-1, 1]."""
