@@ -17,6 +17,11 @@ Four measurements, v1 and the candidate (``PlanarBiped-v1`` with ``toi_landing=T
 
     python -m comparison.studies.landing_v2 [--fit-seeds 0:6] [--ranges 0:100] [--start-seeds 0:40]
         [--parts one-step gaps start growth heuristic] [--horizon 10]
+        [--variant timeconst=0.02 dampratio=1 release=1 hold=1 friction=0.707]
+
+``--variant`` changes the mechanism's parts (``bipedal_mj.landing``'s settings) for every
+candidate of the run: the knee equality's time constant and damping ratio, whether a stopped
+leg's knee is released and its motor held for the rest of the step, the stop's friction.
 
 Settings are chosen on the fit's seeds and the heuristic's seeds 0-299; a report on the test
 seeds is ``--ranges 1000:2000 --start-seeds 1000:2000``.
@@ -46,6 +51,25 @@ CANDIDATES = {
 IDS = dict(list(CANDIDATES.items())[:2])  # the one-step table starts from Box2D's states
 PARTS = ("one-step", "gaps", "start", "growth", "heuristic")
 GROWTH = ("y", "angle", "angular_velocity", "vx", "vy", "knee_1_angle")
+
+
+def set_variant(settings: list[str]) -> str:
+    """Apply ``KEY=VALUE`` settings to ``bipedal_mj.landing`` (before any env is made) and
+    describe the mechanism they leave."""
+    from bipedal_mj import landing
+
+    keys = ("timeconst", "dampratio", "release", "hold", "friction")
+    values = dict(zip(keys, (*landing.KNEE_SOLREF, landing.RELEASE_KNEE, landing.HOLD_MOTOR,
+                             landing.FRICTION), strict=True))  # fmt: skip
+    for item in settings:
+        key, _, value = item.partition("=")
+        if key not in keys or not value:
+            raise ValueError(f"--variant takes KEY=VALUE with KEY one of {keys}, got {item!r}")
+        values[key] = float(value)
+    landing.KNEE_SOLREF = (values["timeconst"], values["dampratio"])
+    landing.RELEASE_KNEE, landing.HOLD_MOTOR = bool(values["release"]), bool(values["hold"])
+    landing.FRICTION = values["friction"]
+    return ", ".join(f"{k}={float(v):g}" for k, v in values.items())
 
 
 def knee_gaps(seeds: range, steps: int = 600) -> tuple[np.ndarray, np.ndarray]:
@@ -105,7 +129,13 @@ def main() -> None:
     parser.add_argument("--start-seeds", type=seed_range, default=range(0, 40))
     parser.add_argument("--parts", nargs="+", choices=PARTS, default=list(PARTS))
     parser.add_argument("--horizon", type=int, default=10)
+    parser.add_argument("--variant", nargs="*", default=[], metavar="KEY=VALUE")
     args = parser.parse_args()
+    try:
+        variant = set_variant(args.variant)
+    except ValueError as err:
+        parser.error(str(err))
+    print(f"The mechanism: {variant}")
     seeds = args.fit_seeds
     runs = record_box2d_runs(("heuristic",), seeds, 600)
     runs += walker_runs("ppo-icm", range(seeds.start, seeds.start + max(1, len(seeds) // 2)), 600)
