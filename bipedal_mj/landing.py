@@ -48,6 +48,7 @@ from numba import types
 from numba.extending import intrinsic
 
 from bipedal_mj import mj_layout
+from bipedal_mj.model import object_id
 
 LEGS = ("lower_leg_1", "lower_leg_2")
 KNEES = ("knee_1", "knee_2")
@@ -110,11 +111,7 @@ def userdata_row(model: mujoco.MjModel, touching: float = BOX2D_TOUCHING) -> np.
     closer to the ground than ``touching`` as a control step begins is on it (Box2D's skins)."""
 
     def find(obj: mujoco.mjtObj, name: str) -> int:
-        found = mujoco.mj_name2id(model, obj, name)
-        if found < 0:
-            kind = obj.name.removeprefix("mjOBJ_").lower()
-            raise ValueError(f"the walker's model has no {kind} named {name!r} for its landing")
-        return found
+        return object_id(model, obj, name, "the walker's model (for its landing)")
 
     obj = mujoco.mjtObj
     row = np.zeros(N_USERDATA)
@@ -244,7 +241,7 @@ def _passive(m, d):  # pragma: no cover (compiled)
             leg[AIRBORNE] = 1.0
             for c in range(ncon):
                 at = contacts + c * _C_SIZE
-                if _is_probe(at, probe) and _doubles(at + _C_DIST, 1)[0] < user[TOUCHING]:
+                if _probe_side(at, probe) != 0.0 and _doubles(at + _C_DIST, 1)[0] < user[TOUCHING]:
                     leg[AIRBORNE] = 0.0
         if leg[STOPPED] != 0.0:
             if user[HOLD] != 0.0:
@@ -256,9 +253,13 @@ def _passive(m, d):  # pragma: no cover (compiled)
 
 
 @numba.njit(inline="always")
-def _is_probe(at, probe):  # pragma: no cover (compiled)
+def _probe_side(at, probe):  # pragma: no cover (compiled)
+    """For the contact at ``at``: 0 if ``probe`` is not in it, else the sign that turns its
+    normal (from geom[0] to geom[1]) into the one from the ground to the leg."""
     geoms = numba.carray(_pointer(at + _C_GEOM), (2,), np.int32)
-    return geoms[0] == probe or geoms[1] == probe
+    if geoms[0] == probe:
+        return -1.0
+    return 1.0 if geoms[1] == probe else 0.0
 
 
 @numba.njit
@@ -278,13 +279,12 @@ def _stop_if_landing(base, user, leg, qvel, contacts, ncon, probe, body):  # pra
     count, hit = 0, False
     for c in range(ncon):
         at = contacts + c * _C_SIZE
-        if not _is_probe(at, probe):
+        sign = _probe_side(at, probe)
+        if sign == 0.0:
             continue
-        geoms = numba.carray(_pointer(at + _C_GEOM), (2,), np.int32)
         frame = _doubles(at + _C_FRAME, 3)
         pos = _doubles(at + _C_POS, 3)
         dist = _doubles(at + _C_DIST, 1)[0]
-        sign = -1.0 if geoms[0] == probe else 1.0  # the normal from the ground to the leg
         n_x, n_z = sign * frame[0], sign * frame[2]
         norm = np.sqrt(n_x * n_x + n_z * n_z)
         if norm < 1e-9:

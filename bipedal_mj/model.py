@@ -37,6 +37,16 @@ def model_path() -> Path:
     )
 
 
+def object_id(model: mujoco.MjModel, obj: mujoco.mjtObj, name: str, source: str) -> int:
+    """The id of ``model``'s object ``name`` of kind ``obj``; a ValueError naming ``source``
+    (the model's description) where it has none."""
+    found = mujoco.mj_name2id(model, obj, name)
+    if found < 0:
+        kind = obj.name.removeprefix("mjOBJ_").lower()
+        raise ValueError(f"{source} has no {kind} named {name!r}")
+    return found
+
+
 @dataclass(frozen=True)
 class TileBlock:
     """A contiguous block of tiles: rows ``mocap`` of mocap_pos, rows ``geoms`` of geom fields."""
@@ -121,11 +131,7 @@ def build_model(
         raise ValueError(f"cannot compile the walker's model {path}: {err}") from err
 
     def obj_id(obj: mujoco.mjtObj, name: str) -> int:
-        found = mujoco.mj_name2id(model, obj, name)
-        if found < 0:
-            kind = obj.name.removeprefix("mjOBJ_").lower()
-            raise ValueError(f"the walker's model {path} has no {kind} named {name!r}")
-        return found
+        return object_id(model, obj, name, f"the walker's model {path}")
 
     def sensor_adr(name: str) -> int:
         return int(model.sensor_adr[obj_id(mujoco.mjtObj.mjOBJ_SENSOR, name)])

@@ -336,6 +336,13 @@ class BipedPhysics:
 
     # -- readouts ------------------------------------------------------------------------------
 
+    def knee_gaps(self) -> np.ndarray:
+        """(n, 2): how far each knee's two anchors are apart (0 where knees cannot open)."""
+        if not self.index.open_knees:
+            return np.zeros((self.n, 2))
+        slides = self._qpos_all[:, self.index.knee_gap_qpos].reshape(self.n, 2, 2)
+        return np.hypot(slides[..., 0], slides[..., 1])
+
     @property
     def leg_contacts(self) -> np.ndarray:
         """(n, 2): each lower leg's ground flag, as Box2D's ``ground_contact`` (live; read only)."""

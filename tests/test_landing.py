@@ -28,18 +28,6 @@ def make(name: str) -> gym.Env:
     return gym.make(name)
 
 
-def knee_gaps(env: gym.Env) -> np.ndarray:
-    """(2,): how far each knee's two anchors are apart (its slides' offsets)."""
-    physics = env.unwrapped.physics
-    data = physics.batch.bind("qpos")[0]
-    model = physics.model
-    gaps = []
-    for knee in landing.KNEES:
-        adr = [model.jnt_qposadr[model.joint(f"{knee}_{a}").id] for a in "xz"]
-        gaps.append(float(np.hypot(*data[adr])))
-    return np.array(gaps)
-
-
 def heuristic_walk(env_id: str, seed: int, steps: int) -> tuple[list, list, list]:
     env = make(env_id)
     obs, _ = env.reset(seed=seed)
@@ -49,7 +37,7 @@ def heuristic_walk(env_id: str, seed: int, steps: int) -> tuple[list, list, list
         observations.append(obs)
         flags.append(obs[[8, 13]])
         if env_id == V2:
-            gaps.append(knee_gaps(env))
+            gaps.append(env.unwrapped.physics.knee_gaps()[0])
         if terminated or truncated:
             break
     env.close()

@@ -81,11 +81,10 @@ def knee_gaps(seeds: range, steps: int = 600) -> tuple[np.ndarray, np.ndarray]:
         env = gym.make(LATEST_ID, **V2_CANDIDATE_KWARGS)
         obs, _ = env.reset(seed=seed)
         physics, walker = env.unwrapped.physics, HeuristicWalker()
-        adr = physics.index.knee_gap_qpos.reshape(2, 2)
         before = obs[[8, 13]]
         for _ in range(steps):
             obs, _, terminated, truncated, _ = env.step(walker(obs))
-            gaps = np.hypot(*physics.batch.bind("qpos")[0][adr].T)
+            gaps = physics.knee_gaps()[0]
             now = obs[[8, 13]]
             for leg in range(2):
                 (at if before[leg] == 0 and now[leg] == 1 else elsewhere).append(gaps[leg])
