@@ -128,7 +128,7 @@ def read_model_values(model: mujoco.MjModel) -> dict[str, float]:
 
 def write_model_values(model: mujoco.MjModel, values: dict[str, float]) -> None:
     """Write the knobs into a compiled model in place (the walker's geoms, joints, motors)."""
-    _write(lambda name: getattr(model, name), values)
+    _write(lambda name: getattr(model, name), values, model)
 
 
 def apply_to_env(env: gym.Env, values: dict[str, float]) -> None:
@@ -136,7 +136,7 @@ def apply_to_env(env: gym.Env, values: dict[str, float]) -> None:
     per-walker fields (``batch.expand``), which are what the step reads."""
     physics = env.unwrapped.physics
     write_model_values(physics.model, values)
-    _write(lambda name: physics.batch.expand(name)[0], values)
+    _write(lambda name: physics.batch.expand(name)[0], values, physics.model)
     physics.batch.set_const()
 
 
@@ -145,8 +145,9 @@ def impedance_pair(d0: float) -> tuple[float, float]:
     return d0, min(d0 + 0.5 * (1 - d0), 0.9999)
 
 
-def _write(field, values: dict[str, float]) -> None:
-    model = _names_model()
+def _write(field, values: dict[str, float], model: mujoco.MjModel) -> None:
+    """Write ``values`` through ``field`` at the walker's ids in ``model`` (the candidate's
+    open knees add joints and probes, so its ids are not the model file's)."""
     for name in WALKER_GEOMS:
         g = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, name)
         field("geom_solref")[g] = values["contact_timeconst"], values["contact_dampratio"]

@@ -34,11 +34,13 @@ import argparse
 import json
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 import bipedal_mj  # noqa: F401  (registers PlanarBiped-v1)
 from bipedal_mj.model import model_path
+from bipedal_mj.registration import V2_CANDIDATE_KWARGS
 from comparison.model_fit import KNOBS, TransitionResidual, read_model_values, record_box2d_runs
 from comparison.sequences import FIT_SEQUENCES, HELD_OUT_SEQUENCES
 from comparison.trajectories import MUJOCO_ID
@@ -46,10 +48,10 @@ from tools.model_xml import as_written, write_xml
 
 
 def closed_loop_checks(
-    values: dict[str, float] | None, seeds: range = range(20), frame_skip: int | None = None
+    values: dict[str, float] | None, seeds: range = range(20), **env_kwargs: Any
 ) -> dict:
     """The report's heuristic checks with the knobs at ``values`` (None: the model as it is),
-    MuJoCo stepped in ``frame_skip`` substeps (None: its id's)."""
+    PlanarBiped-v1 made with ``env_kwargs`` (another ``frame_skip``, the v2 candidate's)."""
     import gymnasium as gym
 
     from comparison.common import ENV_IDS
@@ -58,8 +60,7 @@ def closed_loop_checks(
 
     episodes = {}
     for env_id in ENV_IDS:
-        other_substeps = env_id == ENV_IDS[1] and frame_skip is not None
-        env = gym.make(env_id, frame_skip=frame_skip) if other_substeps else gym.make(env_id)
+        env = gym.make(env_id, **env_kwargs) if env_id == ENV_IDS[1] else gym.make(env_id)
         if values is not None and env_id == ENV_IDS[1]:
             apply_to_env(env, values)
         episodes[("heuristic", env_id)] = [run_episode(env, "heuristic", s) for s in seeds]
@@ -79,15 +80,20 @@ def main() -> None:
     parser.add_argument("--samples", type=int, default=48, help="random starts screened")
     parser.add_argument("--iters", type=int, default=15, help="optimizer iterations")
     parser.add_argument("--substeps", type=int, default=None, help="substeps a step (id's: 4)")
+    parser.add_argument("--landing", action="store_true", help="fit the v2 candidate")
     parser.add_argument("--write", action="store_true", help="write the fit into the XML")
     parser.add_argument("--json", default="comparison/fit_model.json", help="results file")
     args = parser.parse_args()
+    if args.write and args.landing:
+        parser.error("--write puts a fit into the v1 model file; the candidate's is not kept there")
 
     from mujoco import sysid
 
     start = time.perf_counter()
     seeds, held_seeds = range(args.seeds), range(args.seeds, 2 * args.seeds)
     substeps = {} if args.substeps is None else {"frame_skip": args.substeps}
+    if args.landing:
+        substeps |= V2_CANDIDATE_KWARGS
     fit = TransitionResidual(
         record_box2d_runs(FIT_SEQUENCES, seeds, args.steps), args.horizon, args.stride, **substeps
     )
@@ -124,6 +130,7 @@ def main() -> None:
     print(f"{fit.evaluations + held.evaluations} evaluations, {time.perf_counter() - start:.0f} s")
     result = {
         "env_id": MUJOCO_ID,
+        "env_kwargs": substeps,
         "frame_skip": fit.env.unwrapped.physics.frame_skip,
         "before": base,
         "seeds": args.seeds,
@@ -134,8 +141,8 @@ def main() -> None:
         "cost_before": before,
         "cost_after": after,
         "heuristic": {
-            "before": closed_loop_checks(None, frame_skip=args.substeps),
-            "fitted": closed_loop_checks(fitted, frame_skip=args.substeps),
+            "before": closed_loop_checks(None, **substeps),
+            "fitted": closed_loop_checks(fitted, **substeps),
         },
     }
     out = Path(args.json)
