@@ -273,6 +273,35 @@ def test_transition_residual_prefers_the_model_to_a_wrong_one():
     assert residual.evaluations == 2
 
 
+def test_model_fit_knobs_land_on_the_named_parts_of_the_v2_candidate():
+    """The candidate's open knees and probes renumber joints and geoms: the knobs must be
+    written at its own ids, leaving the probes (margin -1) and the knee slides alone."""
+    import mujoco
+
+    import bipedal_mj  # noqa: F401
+    from bipedal_mj.registration import LATEST_ID, V2_CANDIDATE_KWARGS
+    from comparison.model_fit import apply_to_env, read_model_values
+
+    env = gym.make(LATEST_ID, **V2_CANDIDATE_KWARGS)
+    model = env.unwrapped.physics.model
+    values = {**read_model_values(model), "margin": 0.02, "damping": 0.3}
+    apply_to_env(env, values)
+
+    def find(obj: mujoco.mjtObj, name: str) -> int:
+        return mujoco.mj_name2id(model, obj, name)
+
+    batch_margin = env.unwrapped.physics.batch.expand("geom_margin")[0]
+    for leg in ("lower_leg_1", "lower_leg_2"):
+        assert batch_margin[find(mujoco.mjtObj.mjOBJ_GEOM, leg)] == 0.02
+        assert batch_margin[find(mujoco.mjtObj.mjOBJ_GEOM, f"{leg}_probe")] == -1.0
+    for knee in ("knee_1", "knee_2"):
+        assert model.dof_damping[model.jnt_dofadr[find(mujoco.mjtObj.mjOBJ_JOINT, knee)]] == 0.3
+        for axis in "xz":
+            slide = model.jnt_dofadr[find(mujoco.mjtObj.mjOBJ_JOINT, f"{knee}_{axis}")]
+            assert model.dof_damping[slide] == 0.0
+    env.close()
+
+
 def test_welch_t_and_two_proportion_z_by_hand():
     from comparison.stats import two_proportion_z, welch_t
 
