@@ -31,7 +31,7 @@ import os
 import platform
 import statistics
 
-from bipedal_mj.registration import LATEST_ID
+from bipedal_mj.registration import DEFAULT_ID
 from bipedal_mj.throughput import NATIVE, SAME_STEP, envpool_env, single_env, vector_env
 
 
@@ -120,7 +120,7 @@ def measure(args: argparse.Namespace, row: str) -> tuple[dict, dict, dict]:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--env", nargs="+", default=[LATEST_ID], help="our env ids, in turn")
+    parser.add_argument("--env", nargs="+", default=[DEFAULT_ID], help="our env ids, in turn")
     parser.add_argument("--sizes", type=int, nargs="+", default=[1, 8, 32, 128])
     parser.add_argument("--steps", type=int, default=4000, help="env steps per measurement")
     parser.add_argument("--rounds", type=int, default=1, help="measure everything this often")

@@ -13,7 +13,7 @@ from __future__ import annotations
 import argparse
 import statistics
 
-from bipedal_mj.registration import LATEST_ID, V2_CANDIDATE_KWARGS
+from bipedal_mj.registration import DEFAULT_ID, V2_KWARGS
 from bipedal_mj.throughput import NATIVE, single_env, vector_env
 
 
@@ -24,15 +24,15 @@ def main() -> None:
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--rounds", type=int, default=3)
     args = parser.parse_args()
-    variants = {"v1": {}, "candidate": dict(V2_CANDIDATE_KWARGS)}
+    variants = {"v1": {}, "candidate": dict(V2_KWARGS)}
     ratios: dict[str, list[float]] = {}
     for round_ in range(args.rounds):
         rates: dict[str, dict[str, float]] = {name: {} for name in variants}
         for name, kwargs in variants.items():
-            rates[name]["single"] = single_env(LATEST_ID, args.steps // 4, **kwargs)[0]
+            rates[name]["single"] = single_env(DEFAULT_ID, args.steps // 4, **kwargs)[0]
             for n in args.sizes:
                 vector = {"nthread": args.threads, **kwargs}
-                rates[name][f"N={n}"] = vector_env(LATEST_ID, n, NATIVE, vector, args.steps)[0]
+                rates[name][f"N={n}"] = vector_env(DEFAULT_ID, n, NATIVE, vector, args.steps)[0]
         for config in rates["v1"]:
             v1, candidate = rates["v1"][config], rates["candidate"][config]
             ratios.setdefault(config, []).append(candidate / v1)

@@ -34,7 +34,7 @@ import numpy as np
 from bipedal_mj.model import build_model, model_path
 from bipedal_mj.options import FRAME_SKIP
 from bipedal_mj.physics import substep_timestep
-from bipedal_mj.registration import LATEST_ID
+from bipedal_mj.registration import DEFAULT_ID
 from bipedal_mj.tiles import N_GROUND_TILES
 from comparison.controllers import box2d_in_fresh_envs, run_episode
 from comparison.stats import versus_box2d
@@ -101,7 +101,7 @@ class State:
 
 def recorded_states(count: int) -> list[State]:
     """The states the model as it is steps from under uniform random actions (one walker)."""
-    env = gym.make(LATEST_ID)
+    env = gym.make(DEFAULT_ID)
     env.reset(seed=0)
     physics, rng, states = env.unwrapped.physics, np.random.default_rng(0), []
     tiles, motors = tile_geoms(physics.index), physics.index.motor_tendons
@@ -175,7 +175,7 @@ def main() -> None:
         for lever, kw in zip(LEVERS, kwargs, strict=True):
             if not lever.walks:
                 continue
-            env = gym.make(LATEST_ID, **kw)
+            env = gym.make(DEFAULT_ID, **kw)
             episodes = [run_episode(env, "heuristic", s) for s in seeds]
             print(f"- {lever.name}: {versus_box2d(box2d, episodes)}", flush=True)
 

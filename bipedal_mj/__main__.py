@@ -7,7 +7,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from bipedal_mj.registration import LATEST_ID
+from bipedal_mj.registration import DEFAULT_ID
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -16,7 +16,7 @@ def main(argv: list[str] | None = None) -> int:
     rec = sub.add_parser("record", help="record one episode to MP4, offscreen")
     rec.add_argument("--out", default="walk.mp4", help="MP4 path (default: walk.mp4)")
     rec.add_argument("--seed", type=int, default=0)
-    rec.add_argument("--env", default=LATEST_ID, help=f"env id (default: {LATEST_ID})")
+    rec.add_argument("--env", default=DEFAULT_ID, help=f"env id (default: {DEFAULT_ID})")
     rec.add_argument(
         "--policy",
         choices=["heuristic", "random"],

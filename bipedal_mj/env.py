@@ -103,8 +103,8 @@ class PlanarBipedEnv(TaskEnv, gym.Env):
     | ``contact_flag`` | ``"box2d"`` | ``"box2d"``: Box2D's listener (on within a landing's step, |
     |  |  | off when any contact ends); ``"touching"``: touched at the step's start |
     | ``toi_landing`` | ``False`` | Box2D's landing (``bipedal_mj.landing``): knees that can come |
-    |  |  | apart, and a lower leg that lands stopped by its contact alone (the v2 |
-    |  |  | candidate, ``docs/versions.md``; not yet an id) |
+    |  |  | apart, and a lower leg that lands stopped by its contact alone |
+    |  |  | (``PlanarBiped-v2``'s, ``docs/versions.md``) |
     | ``start`` | ``"settled"`` | ``"settled"``: Box2D's state one step after its reset returns |
     |  |  | (legs settled); ``"reset"``: where its reset returns, knees still apart, so that |
     |  |  | ``reset()`` gives Box2D's observation (needs ``toi_landing``) |
@@ -121,6 +121,13 @@ class PlanarBipedEnv(TaskEnv, gym.Env):
     The two changes listed under v0 came before that rule and kept v0; results from before
     them are marked with their date.
 
+    - v2 (2026-12-20; ``PlanarBipedHardcore-v2`` likewise; registered, **not** the default):
+      v1 with ``toi_landing=True``, Box2D's landing by Box2D's mechanism. Better: the one-step
+      knee-speed error at landings (4.04 -> 2.40 rad/s on the choosing seeds, no one-step error
+      worse by more than 0.7 %). Worse: the heuristic walker against Box2D as it ships (falls
+      0.91 against 0.75, return and distance t -7.99 and -7.81 on seeds 0-299; v1: 0.56, +0.70,
+      -0.97), the errors over ten open-loop steps (vy 0.271 against 0.139), a fifth slower.
+      v1 stays the default; why, and the test-seed report: docs/versions.md.
     - v1 (2026-12-15; ``PlanarBipedHardcore-v1`` likewise): four MuJoCo substeps a control
       step instead of five, the model and its fitted parameters unchanged (the v0 ids are
       registered with ``frame_skip=5``), for 5-25 % more env steps a second. Against Box2D,

@@ -8,7 +8,7 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 
-from bipedal_mj.registration import LATEST_ID
+from bipedal_mj.registration import DEFAULT_ID
 
 Policy = Callable[[np.ndarray], np.ndarray]
 
@@ -17,7 +17,7 @@ def record_video(
     out: str | Path,
     policy: Policy | None = None,
     *,
-    env_id: str = LATEST_ID,
+    env_id: str = DEFAULT_ID,
     seed: int | None = 0,
     max_steps: int | None = None,
     **env_kwargs,

@@ -27,7 +27,7 @@ import numpy as np
 from gymnasium.envs.registration import EnvSpec
 from gymnasium.vector import AutoresetMode
 
-from bipedal_mj.registration import LATEST_ID
+from bipedal_mj.registration import DEFAULT_ID
 
 try:
     from stable_baselines3.common.vec_env import VecEnv
@@ -213,7 +213,7 @@ def _split_info(info: dict[str, Any], n: int, skip: Sequence[str] = ()) -> list[
 
 
 def make_sb3_vec_env(
-    env_id: str = LATEST_ID,
+    env_id: str = DEFAULT_ID,
     n_envs: int = 1,
     seed: int | None = None,
     **env_kwargs: Any,

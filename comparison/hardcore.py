@@ -18,12 +18,12 @@ import numpy as np
 
 from bipedal_mj.constants import TERRAIN_END_X
 from bipedal_mj.model import TILE_HALF_THICKNESS
-from bipedal_mj.registration import LATEST_HARDCORE_ID
+from bipedal_mj.registration import DEFAULT_HARDCORE_ID
 from bipedal_mj.terrain import generate_terrain
 from bipedal_mj.tiles import ground_pieces, obstacle_pieces
 from comparison.common import BOX2D_ID, Spread, fmt, md_table
 
-HARDCORE_ID = LATEST_HARDCORE_ID
+HARDCORE_ID = DEFAULT_HARDCORE_ID
 BOX2D_HARDCORE_ID = "BipedalWalkerHardcore-v3"  # registered only to point at hardcore=True
 
 

@@ -27,10 +27,10 @@ from bipedal_mj.constants import (
     VIEWPORT_H,
     VIEWPORT_W,
 )
-from bipedal_mj.registration import LATEST_ID
+from bipedal_mj.registration import DEFAULT_ID
 
 BOX2D_ID = "BipedalWalker-v3"
-MUJOCO_ID = LATEST_ID
+MUJOCO_ID = DEFAULT_ID
 
 # Physical signals recorded after every step, and how each comes out of the observation.
 SIGNALS = (

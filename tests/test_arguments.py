@@ -197,7 +197,7 @@ def test_a_terrain_with_obstacles_needs_hardcore():
         gym.make("PlanarBiped-v1").reset(options={"terrain": course})
 
 
-@pytest.mark.parametrize("env_id", ["PlanarBiped-v1", "PlanarBipedHardcore-v1"])
+@pytest.mark.parametrize("env_id", ["PlanarBiped-v1", "PlanarBipedHardcore-v1", "PlanarBiped-v2"])
 def test_terrain_saved_and_replayed_gives_the_same_course_and_episode(tmp_path, env_id):
     env = gym.make(env_id)
     actions = np.random.default_rng(0).uniform(-1, 1, (60, 4))

@@ -279,10 +279,10 @@ def test_model_fit_knobs_land_on_the_named_parts_of_the_v2_candidate():
     import mujoco
 
     import bipedal_mj  # noqa: F401
-    from bipedal_mj.registration import LATEST_ID, V2_CANDIDATE_KWARGS
+    from bipedal_mj.registration import DEFAULT_ID, V2_KWARGS
     from comparison.model_fit import apply_to_env, read_model_values
 
-    env = gym.make(LATEST_ID, **V2_CANDIDATE_KWARGS)
+    env = gym.make(DEFAULT_ID, **V2_KWARGS)
     model = env.unwrapped.physics.model
     values = {**read_model_values(model), "margin": 0.02, "damping": 0.3}
     apply_to_env(env, values)

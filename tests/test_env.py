@@ -247,7 +247,10 @@ def test_time_limit_truncates_at_1600():
     assert steps == 1600 and trunc
 
 
-@pytest.mark.parametrize("env_id", ["PlanarBiped-v1", "PlanarBipedHardcore-v1"])
+@pytest.mark.parametrize(
+    "env_id",
+    ["PlanarBiped-v1", "PlanarBipedHardcore-v1", "PlanarBiped-v2", "PlanarBipedHardcore-v2"],
+)
 def test_reaching_the_end_terminates(env_id):
     env = gym.make(env_id)
     env.reset(seed=0)
@@ -304,8 +307,7 @@ def test_make_vec_and_namespaced_id():
 def test_v0_is_v1_with_five_substeps(hardcore):
     """The older id keeps the dynamics its results came from: v1's model, five substeps."""
     name = "PlanarBipedHardcore" if hardcore else "PlanarBiped"
-    with pytest.warns(DeprecationWarning, match="out of date"):
-        old = gym.make(f"{name}-v0")
+    old = gym.make(f"{name}-v0")
     new, new_at_five = gym.make(f"{name}-v1"), gym.make(f"{name}-v1", frame_skip=5)
     assert old.unwrapped.physics.frame_skip == 5 and new.unwrapped.physics.frame_skip == 4
     assert old.unwrapped.physics.model.opt.timestep == pytest.approx(0.004)
@@ -314,18 +316,39 @@ def test_v0_is_v1_with_five_substeps(hardcore):
     assert np.array_equal(a, b)
     assert len(a) == len(c) and not np.array_equal(a, c)
     # The vector envs get the id's substeps too.
-    with pytest.warns(DeprecationWarning, match="out of date"):
-        native = gym.make_vec(f"{name}-v0", num_envs=2)
-        sync = gym.make_vec(f"{name}-v0", num_envs=2, vectorization_mode="sync")
+    native = gym.make_vec(f"{name}-v0", num_envs=2)
+    sync = gym.make_vec(f"{name}-v0", num_envs=2, vectorization_mode="sync")
     assert native.unwrapped.physics.frame_skip == 5
     assert [env.unwrapped.physics.frame_skip for env in sync.envs] == [5, 5]
 
 
+@pytest.mark.parametrize("hardcore", [False, True])
+def test_v2_is_v1_with_box2ds_landing(hardcore):
+    name = "PlanarBipedHardcore" if hardcore else "PlanarBiped"
+    v2, v1_landing = gym.make(f"{name}-v2"), gym.make(f"{name}-v1", toi_landing=True)
+    assert v2.unwrapped.physics.options == v1_landing.unwrapped.physics.options
+    assert v2.spec.max_episode_steps == gym.spec(f"{name}-v1").max_episode_steps
+    assert np.array_equal(rollout(v2, seed=3, steps=60), rollout(v1_landing, seed=3, steps=60))
+
+
+def test_the_default_ids_are_not_called_out_of_date_beside_v2():
+    """Gymnasium tells users of an id with a higher version to move to it; v1 stays the
+    default, so making v1 (or v0) says nothing of v2."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        import bipedal_mj.registration
+
+        bipedal_mj.registration.register_envs()  # its filter goes in after simplefilter's
+        for env_id in ("PlanarBiped-v1", "PlanarBipedHardcore-v1", "PlanarBiped-v0"):
+            gym.make(env_id).close()
+    assert not [w for w in caught if "out of date" in str(w.message)]
+
+
 def test_the_agents_train_on_the_latest_id_by_default():
     from agents.config import Config
-    from bipedal_mj.registration import LATEST_ID
+    from bipedal_mj.registration import DEFAULT_ID
 
-    assert Config.env_id == LATEST_ID
+    assert Config.env_id == DEFAULT_ID
 
 
 def test_unknown_env_id_is_a_clear_error():

@@ -22,8 +22,10 @@ SEED = 7
 
 
 def test_every_planar_biped_id_is_checked():
-    assert {"PlanarBiped-v1", "PlanarBipedHardcore-v1", "PlanarBiped-v0"} <= set(ENV_IDS)
-    assert "PlanarBipedHardcore-v0" in ENV_IDS
+    assert {"PlanarBiped-v1", "PlanarBipedHardcore-v1", "PlanarBiped-v0", "PlanarBiped-v2"} <= set(
+        ENV_IDS
+    )
+    assert {"PlanarBipedHardcore-v0", "PlanarBipedHardcore-v2"} <= set(ENV_IDS)
 
 
 def actions(n: int, seed: int = 0, shape: tuple[int, ...] = (4,)) -> np.ndarray:

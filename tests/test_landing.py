@@ -14,17 +14,17 @@ import pytest
 import bipedal_mj  # noqa: F401  (registers the ids)
 from bipedal_mj import landing
 from bipedal_mj.heuristic import HeuristicWalker
-from bipedal_mj.registration import LATEST_HARDCORE_ID, LATEST_ID, V2_CANDIDATE_KWARGS
+from bipedal_mj.registration import DEFAULT_HARDCORE_ID, DEFAULT_ID, V2_KWARGS
 
-V2 = "v2"  # the candidate: the latest id with V2_CANDIDATE_KWARGS
+V2 = "v2"  # the candidate: the latest id with V2_KWARGS
 V2_HARDCORE = "v2-hardcore"
 
 
 def make(name: str) -> gym.Env:
     if name == V2:
-        return gym.make(LATEST_ID, **V2_CANDIDATE_KWARGS)
+        return gym.make(DEFAULT_ID, **V2_KWARGS)
     if name == V2_HARDCORE:
-        return gym.make(LATEST_HARDCORE_ID, **V2_CANDIDATE_KWARGS)
+        return gym.make(DEFAULT_HARDCORE_ID, **V2_KWARGS)
     return gym.make(name)
 
 
@@ -64,15 +64,15 @@ def test_a_landing_knee_opens_and_closes():
 
 
 def test_v1_steps_as_before_beside_the_v2_candidate():
-    alone, _, _ = heuristic_walk(LATEST_ID, seed=3, steps=150)
+    alone, _, _ = heuristic_walk(DEFAULT_ID, seed=3, steps=150)
     heuristic_walk(V2, seed=3, steps=50)
-    again, _, _ = heuristic_walk(LATEST_ID, seed=3, steps=150)
+    again, _, _ = heuristic_walk(DEFAULT_ID, seed=3, steps=150)
     np.testing.assert_array_equal(np.array(alone), np.array(again))
 
 
 def test_v2_envs_interleaved_step_as_alone():
     alone, _, _ = heuristic_walk(V2, seed=5, steps=120)
-    envs = [make(i) for i in (V2, LATEST_ID, V2_HARDCORE)]
+    envs = [make(i) for i in (V2, DEFAULT_ID, V2_HARDCORE)]
     observations = [env.reset(seed=5)[0] for env in envs]
     walkers = [HeuristicWalker() for _ in envs]
     first = [observations[0]]
@@ -150,12 +150,12 @@ def test_v2_snapshot_and_pickle_continue_exactly():
 )
 def test_bad_landing_keywords_raise(kwargs, message):
     with pytest.raises(ValueError, match=message):
-        gym.make(LATEST_ID, **kwargs)
+        gym.make(DEFAULT_ID, **kwargs)
 
 
 def test_reset_start_gives_box2ds_reset_observation():
     pytest.importorskip("Box2D")
     for seed in (1000, 1001):
         box2d = gym.make("BipedalWalker-v3").reset(seed=seed)[0]
-        ours = gym.make(LATEST_ID, toi_landing=True, start="reset").reset(seed=seed)[0]
+        ours = gym.make(DEFAULT_ID, toi_landing=True, start="reset").reset(seed=seed)[0]
         np.testing.assert_allclose(ours[:14], box2d[:14], atol=1e-4)

@@ -40,7 +40,7 @@ import numpy as np
 
 import bipedal_mj  # noqa: F401  (registers PlanarBiped-v1)
 from bipedal_mj.model import model_path
-from bipedal_mj.registration import V2_CANDIDATE_KWARGS
+from bipedal_mj.registration import V2_KWARGS
 from comparison.model_fit import KNOBS, TransitionResidual, read_model_values, record_box2d_runs
 from comparison.sequences import FIT_SEQUENCES, HELD_OUT_SEQUENCES
 from comparison.trajectories import MUJOCO_ID
@@ -93,7 +93,7 @@ def main() -> None:
     seeds, held_seeds = range(args.seeds), range(args.seeds, 2 * args.seeds)
     substeps = {} if args.substeps is None else {"frame_skip": args.substeps}
     if args.landing:
-        substeps |= V2_CANDIDATE_KWARGS
+        substeps |= V2_KWARGS
     fit = TransitionResidual(
         record_box2d_runs(FIT_SEQUENCES, seeds, args.steps), args.horizon, args.stride, **substeps
     )

@@ -66,11 +66,11 @@ def box2d_walks(seeds: range, splits: int = 1, toi: bool = True) -> list[Episode
 
 def mujoco_walks(seeds: range) -> dict[str, list[Episode]]:
     import bipedal_mj  # noqa: F401  (registers the ids)
-    from bipedal_mj.registration import LATEST_ID, V2_CANDIDATE_KWARGS
+    from bipedal_mj.registration import DEFAULT_ID, V2_KWARGS
 
     out = {}
-    for name, kwargs in ((LATEST_ID, {}), ("v2 candidate", V2_CANDIDATE_KWARGS)):
-        env = gym.make(LATEST_ID, **kwargs)
+    for name, kwargs in ((DEFAULT_ID, {}), ("v2 candidate", V2_KWARGS)):
+        env = gym.make(DEFAULT_ID, **kwargs)
         out[name] = [run_episode(env, "heuristic", s) for s in seeds]
         env.close()
     return out

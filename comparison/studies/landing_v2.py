@@ -35,7 +35,7 @@ import gymnasium as gym
 import numpy as np
 
 import bipedal_mj  # noqa: F401  (registers the ids)
-from bipedal_mj.registration import LATEST_ID, V2_CANDIDATE_KWARGS
+from bipedal_mj.registration import DEFAULT_ID, V2_KWARGS
 from comparison.controllers import box2d_in_fresh_envs, run_episode
 from comparison.model_fit import STATE_SCALES, TransitionResidual, record_box2d_runs
 from comparison.stats import versus_box2d
@@ -45,8 +45,8 @@ from comparison.trajectories import BOX2D_ID
 
 CANDIDATES = {
     "PlanarBiped-v1": {},
-    "v2 candidate": dict(V2_CANDIDATE_KWARGS),
-    "v2 candidate, start=reset": {**V2_CANDIDATE_KWARGS, "start": "reset"},
+    "v2 candidate": dict(V2_KWARGS),
+    "v2 candidate, start=reset": {**V2_KWARGS, "start": "reset"},
 }
 IDS = dict(list(CANDIDATES.items())[:2])  # the one-step table starts from Box2D's states
 PARTS = ("one-step", "gaps", "start", "growth", "heuristic")
@@ -78,7 +78,7 @@ def knee_gaps(seeds: range, steps: int = 600) -> tuple[np.ndarray, np.ndarray]:
 
     at, elsewhere = [], []
     for seed in seeds:
-        env = gym.make(LATEST_ID, **V2_CANDIDATE_KWARGS)
+        env = gym.make(DEFAULT_ID, **V2_KWARGS)
         obs, _ = env.reset(seed=seed)
         physics, walker = env.unwrapped.physics, HeuristicWalker()
         before = obs[[8, 13]]
@@ -103,7 +103,7 @@ def start_errors(seeds: range, kwargs: dict) -> tuple[np.ndarray, np.ndarray]:
     for seed in seeds:
         actions = [np.zeros(4)] + [rng.uniform(-1, 1, 4) for _ in range(3)]
         for k, action in enumerate(actions):
-            box2d, ours = gym.make(BOX2D_ID), gym.make(LATEST_ID, **kwargs)
+            box2d, ours = gym.make(BOX2D_ID), gym.make(DEFAULT_ID, **kwargs)
             b, o = box2d.reset(seed=seed)[0], ours.reset(seed=seed)[0]
             if k == 0:
                 at_reset.append(np.abs(b[:14] - o[:14]).max())
@@ -160,7 +160,7 @@ def one_step_table(runs: list, seeds: range) -> None:
     rows = {}
     for env_id, kwargs in IDS.items():
         residual = TransitionResidual(runs, horizon=1, stride=1, **kwargs)
-        assert residual.env.spec.id == LATEST_ID
+        assert residual.env.spec.id == DEFAULT_ID
         errors = residual.errors_in_units()[:, 0]
         residual.env.close()
         rows[env_id] = [*summarize(errors, runs), *np.sqrt(np.mean(errors**2, axis=0))]
@@ -204,7 +204,7 @@ def heuristic_table(ranges: list[range]) -> None:
     for r in ranges:
         box2d = box2d_in_fresh_envs(list(r))
         for name, kwargs in CANDIDATES.items():
-            env = gym.make(LATEST_ID, **kwargs)
+            env = gym.make(DEFAULT_ID, **kwargs)
             episodes = [run_episode(env, "heuristic", seed) for seed in r]
             env.close()
             print(f"{name}, heuristic seeds {r.start}-{r.stop - 1}: "
