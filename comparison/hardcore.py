@@ -12,6 +12,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -97,9 +98,12 @@ def geometry_gaps(seeds: list[int]) -> GeometryGaps:
     return GeometryGaps(len(seeds), n_edges, n_polygons, ground, boxes, tiles)
 
 
-def obstacle_one_step_errors(seeds: list[int], steps: int = 600) -> dict[str, dict]:
+def obstacle_one_step_errors(
+    seeds: list[int], steps: int = 600, **env_kwargs: Any
+) -> dict[str, dict]:
     """RMS one-step errors per state quantity along Box2D's heuristic walk on hardcore courses,
-    split by what Box2D's walker touches over the step: each obstacle contact kind, and none."""
+    split by what Box2D's walker touches over the step: each obstacle contact kind, and none.
+    ``env_kwargs`` make another PlanarBiped than the default (``V2_KWARGS``: v2's)."""
     from comparison.model_fit import (
         OBSTACLE_CONTACT,
         STATE_SCALES,
@@ -108,7 +112,7 @@ def obstacle_one_step_errors(seeds: list[int], steps: int = 600) -> dict[str, di
     )
 
     runs = record_box2d_runs(("heuristic",), seeds, steps, hardcore=True)
-    residual = TransitionResidual(runs, horizon=1, stride=1)
+    residual = TransitionResidual(runs, horizon=1, stride=1, **env_kwargs)
     errors = residual.errors_in_units()[:, 0]
     # Each window is one step, from state t to t + 1; its contacts are those at either end.
     touching = np.concatenate([r.obstacle_contacts[:-1] | r.obstacle_contacts[1:] for r in runs])

@@ -198,10 +198,12 @@ def test_hardcore_time_limit_and_course_end_are_box2ds():
     assert end["course_end"] == pytest.approx(box2d_end)
 
 
-def test_obstacle_contacts_are_found_and_predicted_one_step_at_a_time():
+@pytest.mark.parametrize("version", ["v1", "v2"])
+def test_obstacle_contacts_are_found_and_predicted_one_step_at_a_time(version):
+    from bipedal_mj.registration import V2_KWARGS
     from comparison.hardcore import obstacle_one_step_errors
 
-    errors = obstacle_one_step_errors([0, 1, 2])
+    errors = obstacle_one_step_errors([0, 1, 2], **(V2_KWARGS if version == "v2" else {}))
     names = errors.pop("names")
     legs = errors["lower leg on an obstacle"]
     assert legs["steps"] > 50  # Box2D's heuristic walker meets stumps, stairs and pits
