@@ -1,12 +1,12 @@
-"""The v2 candidate (Box2D's landing, ``bipedal_mj.landing``) against PlanarBiped-v1, beside Box2D.
+"""PlanarBiped-v2 (Box2D's landing, ``bipedal_mj.landing``) against PlanarBiped-v1, beside Box2D.
 
-Four measurements, v1 and the candidate (``PlanarBiped-v1`` with ``toi_landing=True``; with
-``start="reset"`` too where named) side by side:
+Five measurements, v1 and v2 (``PlanarBiped-v1`` with ``V2_KWARGS``, which is what the v2 id
+registers; with ``start="reset"`` too where named) side by side:
 
 - the one-step table: from Box2D's states of the heuristic walker's walk and ``ppo-icm``'s, each
   is put in Box2D's state (knees closed) and plays Box2D's next action; the RMS error of each of
   the 14 quantities, and of the landing leg's knee speed at its landings and elsewhere;
-- the knees' gaps along the candidate's own heuristic walk (Box2D: 2.1 cm at landings, 0.14 cm
+- the knees' gaps along v2's own heuristic walk (Box2D: 2.1 cm at landings, 0.14 cm
   elsewhere) and the start: ``reset()``'s observation against Box2D's, and the first step's
   under a zero and three uniform random actions;
 - how the errors grow over ``--horizon`` steps of Box2D's actions from Box2D's states (open
@@ -20,7 +20,7 @@ Four measurements, v1 and the candidate (``PlanarBiped-v1`` with ``toi_landing=T
         [--variant timeconst=0.02 dampratio=1 release=1 hold=1 friction=0.707]
 
 ``--variant`` changes the mechanism's parts (``bipedal_mj.landing``'s settings) for every
-candidate of the run: the knee equality's time constant and damping ratio, whether a stopped
+v2 of the run: the knee equality's time constant and damping ratio, whether a stopped
 leg's knee is released and its motor held for the rest of the step, the stop's friction.
 
 Settings are chosen on the fit's seeds and the heuristic's seeds 0-299; a report on the test
@@ -35,7 +35,7 @@ import gymnasium as gym
 import numpy as np
 
 import bipedal_mj  # noqa: F401  (registers the ids)
-from bipedal_mj.registration import DEFAULT_ID, V2_KWARGS
+from bipedal_mj.registration import DEFAULT_ID, V2_ID, V2_KWARGS
 from comparison.controllers import box2d_in_fresh_envs, run_episode
 from comparison.model_fit import STATE_SCALES, TransitionResidual, record_box2d_runs
 from comparison.stats import versus_box2d
@@ -45,8 +45,8 @@ from comparison.trajectories import BOX2D_ID
 
 CANDIDATES = {
     "PlanarBiped-v1": {},
-    "v2 candidate": dict(V2_KWARGS),
-    "v2 candidate, start=reset": {**V2_KWARGS, "start": "reset"},
+    V2_ID: dict(V2_KWARGS),
+    f"{V2_ID}, start=reset": {**V2_KWARGS, "start": "reset"},
 }
 IDS = dict(list(CANDIDATES.items())[:2])  # the one-step table starts from Box2D's states
 PARTS = ("one-step", "gaps", "start", "growth", "heuristic")
@@ -73,7 +73,7 @@ def set_variant(settings: list[str]) -> str:
 
 
 def knee_gaps(seeds: range, steps: int = 600) -> tuple[np.ndarray, np.ndarray]:
-    """The candidate's knee gaps along its heuristic walk: (at landings, elsewhere)."""
+    """v2's knee gaps along its heuristic walk: (at landings, elsewhere)."""
     from bipedal_mj.heuristic import HeuristicWalker
 
     at, elsewhere = [], []
@@ -142,7 +142,7 @@ def main() -> None:
         one_step_table(runs, seeds)
     if "gaps" in args.parts:
         at, elsewhere = knee_gaps(seeds)
-        print(f"The candidate's knee gaps along its heuristic walk (seeds {seeds.start}-"
+        print(f"v2's knee gaps along its heuristic walk (seeds {seeds.start}-"
               f"{seeds.stop - 1}): {100 * at.mean():.2f} cm at {len(at)} landings, "
               f"{100 * elsewhere.mean():.2f} cm elsewhere (Box2D: 2.1 and 0.14)")  # fmt: skip
     if "start" in args.parts:
@@ -185,18 +185,16 @@ def growth_table(runs: list, seeds: range, horizon: int) -> None:
     print(f"Error growth over {horizon} steps of Box2D's actions from its states (heuristic seeds "
           f"{seeds.start}-{seeds.stop - 1} and ppo-icm, windows every 5 steps), RMS:")  # fmt: skip
     names = list(STATE_SCALES)
-    print("| after step | " + " | ".join(f"{q}: v1 / candidate" for q in GROWTH) + " |")
+    print("| after step | " + " | ".join(f"{q}: v1 / v2" for q in GROWTH) + " |")
     print("|---|" + "---|" * len(GROWTH))
     rms = {}
     for env_id, kwargs in IDS.items():
         residual = TransitionResidual(runs, horizon=horizon, stride=5, **kwargs)
         rms[env_id] = np.sqrt(np.mean(residual.errors_in_units() ** 2, axis=0))
         residual.env.close()
-    v1, candidate = (rms[i] for i in IDS)
+    v1, v2 = (rms[i] for i in IDS)
     for k in sorted({0, 1, 2, 4, horizon - 1} & set(range(horizon))):
-        cells = [
-            f"{v1[k, names.index(q)]:.4f} / {candidate[k, names.index(q)]:.4f}" for q in GROWTH
-        ]
+        cells = [f"{v1[k, names.index(q)]:.4f} / {v2[k, names.index(q)]:.4f}" for q in GROWTH]
         print(f"| {k + 1} | " + " | ".join(cells) + " |")
 
 
