@@ -122,12 +122,13 @@ class PlanarBipedEnv(TaskEnv, gym.Env):
     them are marked with their date.
 
     - v2 (2026-12-20; ``PlanarBipedHardcore-v2`` likewise; registered, **not** the default):
-      v1 with ``toi_landing=True``, Box2D's landing by Box2D's mechanism. Better: the one-step
-      knee-speed error at landings (4.04 -> 2.40 rad/s on the choosing seeds, no one-step error
-      worse by more than 0.7 %). Worse: the heuristic walker against Box2D as it ships (falls
-      0.91 against 0.75, return and distance t -7.99 and -7.81 on seeds 0-299; v1: 0.56, +0.70,
-      -0.97), the errors over ten open-loop steps (vy 0.271 against 0.139), a fifth slower.
-      v1 stays the default; why, and the test-seed report: docs/versions.md.
+      v1 with ``toi_landing=True``, Box2D's landing by Box2D's mechanism. Better, on the test
+      seeds: the one-step knee-speed error at landings (4.17 -> 2.49 rad/s; all 14 quantities
+      1.22 -> 0.91, none worse by more than 4 %); the heuristic walker walks as on Box2D with
+      Box2D's own step split into substeps. Worse: against Box2D as shipped the heuristic
+      falls more (0.90 against 0.77; v1 0.59) and earns less (return t -13.8; v1 +3.4), errors
+      grow faster over ten open-loop steps (vy 0.287 against 0.145), and it steps 0.7-0.8x as
+      fast. v1 stays the default; the measurements: docs/versions.md.
     - v1 (2026-12-15; ``PlanarBipedHardcore-v1`` likewise): four MuJoCo substeps a control
       step instead of five, the model and its fitted parameters unchanged (the v0 ids are
       registered with ``frame_skip=5``), for 5-25 % more env steps a second. Against Box2D,
