@@ -402,3 +402,26 @@ def test_policy_gap_on_a_shipped_walker_and_the_heuristic():
     row = replay_falls("heuristic", fallen[:1], leads=(10,))["10"]
     # Ten steps before its fall the walker is past saving on both engines (9 of 9 courses).
     assert row == {"box2d_falls": 1, "replays_fell": 1, "controls": 1, "controls_fell": 0}
+
+
+def test_box2d_steps_splits_only_the_world_step():
+    """Split one way, the study's Box2D is Box2D; split two ways or without its time-of-impact
+    sub-step it walks otherwise, and every other part of the env (the lidar's RayCast, the
+    contact listener, the terrain) still reaches the real world."""
+    from comparison.controllers import run_episode
+    from comparison.studies.box2d_steps import SplitWorld, box2d_walks
+
+    plain = gym.make("BipedalWalker-v3")
+    reference = run_episode(plain, "heuristic", 3, max_steps=150)
+    (whole,) = box2d_walks(range(3, 4), splits=1)
+    assert whole.ret == run_episode(gym.make("BipedalWalker-v3"), "heuristic", 3).ret
+    np.testing.assert_array_equal(whole.observations[:151], reference.observations)
+    env = gym.make("BipedalWalker-v3")
+    env.unwrapped.world = SplitWorld(env.unwrapped.world, 2)
+    split = run_episode(env, "heuristic", 3, max_steps=150)
+    assert not np.array_equal(
+        split.observations[1:], reference.observations[1 : len(split.observations)]
+    )
+    assert split.observations[:, 14:].min() < 1.0  # the lidar still sees the ground
+    (no_toi,) = box2d_walks(range(3, 4), toi=False)
+    assert not np.array_equal(no_toi.observations[:151], reference.observations)
