@@ -66,12 +66,12 @@ def box2d_walks(seeds: range, splits: int = 1, toi: bool = True) -> list[Episode
 
 def mujoco_walks(seeds: range) -> dict[str, list[Episode]]:
     import bipedal_mj  # noqa: F401  (registers the ids)
-    from bipedal_mj.registration import DEFAULT_ID, V2_KWARGS
+    from bipedal_mj.registration import DEFAULT_ID, V2_ID
 
     out = {}
-    for name, kwargs in ((DEFAULT_ID, {}), ("v2 candidate", V2_KWARGS)):
-        env = gym.make(DEFAULT_ID, **kwargs)
-        out[name] = [run_episode(env, "heuristic", s) for s in seeds]
+    for env_id in (DEFAULT_ID, V2_ID):
+        env = gym.make(env_id)
+        out[env_id] = [run_episode(env, "heuristic", s) for s in seeds]
         env.close()
     return out
 
@@ -100,7 +100,7 @@ def main() -> None:
         metavar="SPLITS",
         help="splits to run again with the time-of-impact sub-step off",
     )
-    parser.add_argument("--mujoco", action="store_true", help="PlanarBiped-v1 and the candidate")
+    parser.add_argument("--mujoco", action="store_true", help="PlanarBiped-v1 and v2")
     args = parser.parse_args()
     if any(n < 1 for n in args.splits + args.no_toi):
         parser.error("--splits and --no-toi take counts >= 1")
