@@ -340,3 +340,38 @@ class TransitionResidual:
     def cost(self, values: dict[str, float]) -> float:
         r = self.of_values(values)
         return float(r @ r)
+
+
+# -- landings ----------------------------------------------------------------------------------
+
+
+def landings(run: Box2DRun) -> np.ndarray:
+    """(steps, 2): whether Box2D flags each lower leg, off the ground as the step begins, on it
+    at its end."""
+    n, legs = len(run.actions), run.leg_contacts
+    return (legs[:n] == 0) & (legs[1 : n + 1] == 1)
+
+
+def knee_errors_at_landings(errors: np.ndarray, runs: list[Box2DRun]) -> tuple[np.ndarray, ...]:
+    """The knee-speed entries of one-step ``errors`` (the runs' steps one after another, 14
+    columns in ``STATE_SCALES`` order): each leg's at its landings, and at every other step."""
+    names = list(STATE_SCALES)
+    knees = [names.index("knee_1_speed"), names.index("knee_2_speed")]
+    at, elsewhere, start = [], [], 0
+    for run in runs:
+        lands = landings(run)
+        for leg, column in enumerate(knees):
+            e = errors[start : start + len(lands), column]
+            at.append(e[lands[:, leg]])
+            elsewhere.append(e[~lands[:, leg]])
+        start += len(lands)
+    return np.concatenate(at), np.concatenate(elsewhere)
+
+
+def landing_summary(errors: np.ndarray, runs: list[Box2DRun]) -> tuple[float, float, float]:
+    """(knee-speed RMS error at landings, elsewhere, mean squared scaled error of all 14) from
+    one-step ``errors`` (steps, 14) in physical units, the runs' steps one after another
+    (``TransitionResidual(runs, horizon=1, stride=1).errors_in_units()[:, 0]``)."""
+    landing, other = knee_errors_at_landings(errors, runs)
+    rms = lambda a: float(np.sqrt(np.mean(a**2)))  # noqa: E731
+    return rms(landing), rms(other), float(np.mean((errors / _SCALES) ** 2))

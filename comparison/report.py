@@ -17,6 +17,7 @@ from comparison import (
     spaces,
     speed,
     stats,
+    versions,
 )
 from comparison.common import (
     BOX2D_MISSING,
@@ -34,6 +35,7 @@ SECTIONS = (
     "5. Speed",
     "6. Known differences",
     "7. Hardcore",
+    "8. PlanarBiped-v2",
 )
 
 
@@ -72,13 +74,14 @@ def build_report(
     results = controllers.run_controllers(seeds, opts.controllers, log=log)
     heuristic = "heuristic" in opts.controllers
     fresh = controllers.box2d_in_fresh_envs(seeds) if heuristic else None
-    many = decided = None
+    many = decided = many_fresh = None
     if heuristic and opts.heuristic_seeds:
         log(f"  heuristic on both over {opts.heuristic_seeds} seeds")
         first = opts.heuristic_first_seed
         many_seeds = list(range(first, first + opts.heuristic_seeds))
         many = controllers.run_controllers(many_seeds, ("heuristic",), log=lambda _: None)
-        decided = _decide(many, controllers.box2d_in_fresh_envs(many_seeds))
+        many_fresh = controllers.box2d_in_fresh_envs(many_seeds)
+        decided = _decide(many, many_fresh)
     text2, checks = controllers.section(results, fresh, many)
     if decided is not None:
         text2 += "\n\n" + decided[0]
@@ -104,8 +107,16 @@ def build_report(
         text7, hard = hardcore.section(hard_seeds, hard_seeds)
     else:
         text7 = "Skipped (`--hardcore-seeds 0`)."
+    v2 = None
+    if many is not None and many_fresh is not None:
+        log("8. PlanarBiped-v2")
+        text8, v2 = versions.section(
+            many_fresh, many.get("heuristic", ENV_IDS[1]), many.seeds, dyn_seeds
+        )
+    else:
+        text8 = "Skipped (needs the heuristic over `--heuristic-seeds`)."
 
-    summary = _summary(sp, checks, dyn, learn, spd, many, lidar_checks, hard, decided)
+    summary = _summary(sp, checks, dyn, learn, spd, many, lidar_checks, hard, decided, v2)
     body = [
         "# PlanarBiped-v1 (MuJoCo) against BipedalWalker-v3 (Box2D)",
         "",
@@ -121,7 +132,7 @@ def build_report(
         "",
         md_table(["quantity", "Box2D", "MuJoCo", "verdict"], summary),
     ]
-    texts = (text1, text2, text3, text4, text5, text6, text7)
+    texts = (text1, text2, text3, text4, text5, text6, text7, text8)
     for title, text in zip(SECTIONS, texts, strict=True):
         body += ["", f"## {title}", "", text]
     path = out / "report.md"
@@ -139,6 +150,7 @@ def _summary(
     lidar_checks: tuple[lidar.LidarAgreement, ...] | list[lidar.LidarAgreement] = (),
     hard: dict | None = None,
     decided: tuple[str, list[stats.Comparison]] | None = None,
+    v2: dict | None = None,
 ) -> list[list[str]]:
     rows = [
         ["declared spaces", "", "", "identical" if sp["identical"] else "DIFFER"],
@@ -219,6 +231,22 @@ def _summary(
         for what in ("return", "fall", "distance"):
             b, m = hard["heuristic"]["Box2D"][what], hard["heuristic"]["MuJoCo"][what]
             rows.append([f"hardcore heuristic {what}", b.fmt(2), m.fmt(2), ""])
+    if v2 is not None:
+        against = list(v2["against"].values())[-1]
+        verdict = ", ".join(
+            f"{c.what} {'z' if 'z' in c.statistic else 't'} {c.value:+.2f}" for c in against
+        )
+        span = f"seeds {v2['seeds'][0]}-{v2['seeds'][-1]}"
+        rows.append([f"PlanarBiped-v2: heuristic against Box2D, {span}", "", "", verdict])
+        (v1_at, v1_else, _), (v2_at, v2_else, _) = v2["landing"].values()
+        rows.append(
+            [
+                "one-step knee-speed error at landings / elsewhere (rad/s): v1, v2",
+                "",
+                "",
+                f"{v1_at:.2f} / {v1_else:.2f}, {v2_at:.2f} / {v2_else:.2f}",
+            ]
+        )
     return rows
 
 

@@ -176,6 +176,8 @@ def test_report_is_written_and_names_every_section(tmp_path):
     assert "The same check over seeds 1000-1002" in text
     assert "hardcore: largest fixture vertex gap" in format_summary(summary)
     assert "lidar against Box2D's RayCast, hardcore courses" in format_summary(summary)
+    assert "PlanarBiped-v2: heuristic against Box2D, seeds 1000-1002" in format_summary(summary)
+    assert "| PlanarBiped-v2 |" in text.split("## 8.")[1]  # its one-step landing row
 
 
 def test_hardcore_fixtures_are_ours_vertex_for_vertex():

@@ -37,14 +37,14 @@ from bipedal_mj.options import FRAME_SKIP
 from bipedal_mj.physics import drive_motors, substep_timestep
 from bipedal_mj.tiles import N_GROUND_TILES
 from comparison.model_fit import (
-    STATE_SCALES,
     WALKER_GEOMS,
     TransitionResidual,
     _names_model,
+    landing_summary,
     read_model_values,
     record_box2d_runs,
 )
-from comparison.studies.policy_gap import knee_errors_at_landings, walker_runs
+from comparison.studies.policy_gap import walker_runs
 from comparison.trajectories import MUJOCO_ID, mujoco_readings
 
 
@@ -70,15 +70,6 @@ def box2d_knee_gaps(seeds: range = range(10), steps: int = 600) -> tuple[np.ndar
                 break
         env.close()
     return np.array(landing), np.array(other)
-
-
-def summarize(errors: np.ndarray, runs: list) -> tuple[float, float, float]:
-    """(knee-speed RMS error at landings, elsewhere, mean squared scaled error of all 14) from
-    one-step ``errors`` (steps, 14) in physical units, the runs' steps one after another."""
-    scales = np.array(list(STATE_SCALES.values()))
-    landing, other = knee_errors_at_landings(errors, runs)
-    rms = lambda a: float(np.sqrt(np.mean(a**2)))  # noqa: E731
-    return rms(landing), rms(other), float(np.mean((errors / scales) ** 2))
 
 
 def compliant_knee_model(
@@ -244,7 +235,7 @@ def main() -> None:
             set_contacts(tiles, "geom_solref", lever)
         if contact_solimp is not None:
             set_contacts(walker + tiles, "geom_solimp", contact_solimp)
-        return summarize(residual.errors_in_units(values)[:, 0], runs)
+        return landing_summary(residual.errors_in_units(values)[:, 0], runs)
 
     def row(label: str, cells: tuple[float, float, float]) -> None:
         print(f"| {label} | " + " | ".join(f"{v:.3f}" for v in cells) + " |")
@@ -264,21 +255,26 @@ def main() -> None:
     rigid, _ = build_model(N_GROUND_TILES, 0)
     rigid.opt.timestep = substep_timestep(frame_skip)
     errors = stepped_errors(runs, rigid, frame_skip=frame_skip)
-    row("rigid knees, stepped as the opening ones", summarize(errors, runs))
+    row("rigid knees, stepped as the opening ones", landing_summary(errors, runs))
     for solref in [(0.005, 1.0), (0.02, 1.0), (0.04, 1.0)]:
         errors = stepped_errors(
             runs, compliant_knee_model(solref, frame_skip), frame_skip=frame_skip
         )
-        row(f"knees that open, equality solref {solref[0]} {solref[1]}", summarize(errors, runs))
+        row(
+            f"knees that open, equality solref {solref[0]} {solref[1]}",
+            landing_summary(errors, runs),
+        )
     for solref in [(0.02, 1.0), (0.04, 1.0)]:
         model = compliant_knee_model(solref, frame_skip)
         errors = stepped_errors(runs, model, stop_at_impact=True, frame_skip=frame_skip)
         label = f"knees that open, a landing leg stopped at impact, solref {solref[0]} {solref[1]}"
-        row(label, summarize(errors, runs))
+        row(label, landing_summary(errors, runs))
     residual.env.close()
     for frame_skip in (10, 20):
         substeps = TransitionResidual(runs, horizon=1, stride=1, frame_skip=frame_skip)
-        row(f"{frame_skip} substeps a step", summarize(substeps.errors_in_units()[:, 0], runs))
+        row(
+            f"{frame_skip} substeps a step", landing_summary(substeps.errors_in_units()[:, 0], runs)
+        )
         substeps.env.close()
 
 

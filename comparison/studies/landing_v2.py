@@ -37,9 +37,13 @@ import numpy as np
 import bipedal_mj  # noqa: F401  (registers the ids)
 from bipedal_mj.registration import DEFAULT_ID, V2_ID, V2_KWARGS
 from comparison.controllers import box2d_in_fresh_envs, run_episode
-from comparison.model_fit import STATE_SCALES, TransitionResidual, record_box2d_runs
+from comparison.model_fit import (
+    STATE_SCALES,
+    TransitionResidual,
+    landing_summary,
+    record_box2d_runs,
+)
 from comparison.stats import versus_box2d
-from comparison.studies.landing_levers import summarize
 from comparison.studies.policy_gap import walker_runs
 from comparison.trajectories import BOX2D_ID
 
@@ -163,7 +167,7 @@ def one_step_table(runs: list, seeds: range) -> None:
         assert residual.env.spec.id == DEFAULT_ID
         errors = residual.errors_in_units()[:, 0]
         residual.env.close()
-        rows[env_id] = [*summarize(errors, runs), *np.sqrt(np.mean(errors**2, axis=0))]
+        rows[env_id] = [*landing_summary(errors, runs), *np.sqrt(np.mean(errors**2, axis=0))]
     print("| quantity | " + " | ".join(IDS) + " | v2 / v1 |")
     print("|---|" + "---|" * (len(IDS) + 1))
     v1, v2 = (np.array(rows[i]) for i in IDS)

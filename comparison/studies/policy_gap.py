@@ -33,6 +33,7 @@ from comparison.model_fit import (
     STATE_SCALES,
     Box2DRun,
     TransitionResidual,
+    knee_errors_at_landings,
     record_box2d_runs,
 )
 from comparison.trajectories import MUJOCO_ID
@@ -81,29 +82,6 @@ def one_step_by_phase(runs: list[Box2DRun]) -> dict[str, dict[str, float]]:
         "knee_speed_elsewhere": rms(other),
     }
     return out
-
-
-def landings(run: Box2DRun) -> np.ndarray:
-    """(steps, 2): whether Box2D flags each lower leg, off the ground as the step begins, on it
-    at its end."""
-    n, legs = len(run.actions), run.leg_contacts
-    return (legs[:n] == 0) & (legs[1 : n + 1] == 1)
-
-
-def knee_errors_at_landings(errors: np.ndarray, runs: list[Box2DRun]) -> tuple[np.ndarray, ...]:
-    """The knee-speed entries of one-step ``errors`` (the runs' steps one after another, 14
-    columns in ``STATE_SCALES`` order): each leg's at its landings, and at every other step."""
-    names = list(STATE_SCALES)
-    knees = [names.index("knee_1_speed"), names.index("knee_2_speed")]
-    at, elsewhere, start = [], [], 0
-    for run in runs:
-        lands = landings(run)
-        for leg, column in enumerate(knees):
-            e = errors[start : start + len(lands), column]
-            at.append(e[lands[:, leg]])
-            elsewhere.append(e[~lands[:, leg]])
-        start += len(lands)
-    return np.concatenate(at), np.concatenate(elsewhere)
 
 
 def replay_falls(
