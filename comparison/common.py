@@ -20,6 +20,14 @@ BOX2D_MISSING = (
 )
 
 
+def seed_range(text: str) -> range:
+    """``"lo:hi"`` (a command line's seeds) as ``range(lo, hi)``; argparse reports a bad one."""
+    lo, hi = (int(part) for part in text.split(":"))
+    if hi <= lo:
+        raise ValueError(f"seeds {text!r}: hi must be above lo")
+    return range(lo, hi)
+
+
 def box2d_available() -> bool:
     """Whether Gymnasium's BipedalWalker-v3 can be made here."""
     try:

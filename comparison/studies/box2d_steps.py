@@ -25,6 +25,7 @@ from typing import Any
 
 import gymnasium as gym
 
+from comparison.common import seed_range
 from comparison.controllers import Episode, run_episode
 from comparison.stats import versus_box2d
 from comparison.trajectories import BOX2D_ID
@@ -79,11 +80,6 @@ def mujoco_walks(seeds: range) -> dict[str, list[Episode]]:
 def describe(splits: int, toi: bool) -> str:
     step = "its step whole" if splits == 1 else f"its step split {splits} ways"
     return f"Box2D, {step}" + ("" if toi else ", time-of-impact sub-step off")
-
-
-def seed_range(text: str) -> range:
-    lo, hi = map(int, text.split(":"))
-    return range(lo, hi)
 
 
 def main() -> None:

@@ -36,6 +36,7 @@ import numpy as np
 
 import bipedal_mj  # noqa: F401  (registers the ids)
 from bipedal_mj.registration import DEFAULT_ID, V2_ID, V2_KWARGS
+from comparison.common import seed_range
 from comparison.controllers import box2d_in_fresh_envs, run_episode
 from comparison.model_fit import (
     STATE_SCALES,
@@ -116,11 +117,6 @@ def start_errors(seeds: range, kwargs: dict) -> tuple[np.ndarray, np.ndarray]:
             first.append(np.abs(b[:14] - o[:14]).max())
             box2d.close(), ours.close()
     return np.array(at_reset), np.array(first)
-
-
-def seed_range(text: str) -> range:
-    lo, hi = map(int, text.split(":"))
-    return range(lo, hi)
 
 
 def main() -> None:

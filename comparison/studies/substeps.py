@@ -17,6 +17,7 @@ import argparse
 import gymnasium as gym
 
 import bipedal_mj  # noqa: F401  (registers PlanarBiped-v1)
+from comparison.common import seed_range
 from comparison.controllers import box2d_in_fresh_envs, run_episode
 from comparison.model_fit import TransitionResidual, read_model_values, record_box2d_runs
 from comparison.sequences import HELD_OUT_SEQUENCES
@@ -32,9 +33,15 @@ def held_out_cost(runs: list, frame_skip: int) -> float:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--substeps", type=int, nargs="+", default=[3, 4, 5])
-    parser.add_argument("--ranges", nargs="+", default=["0:300", "1000:2000"], help="seeds lo:hi")
+    parser.add_argument(
+        "--ranges",
+        type=seed_range,
+        nargs="+",
+        default=[range(0, 300), range(1000, 2000)],
+        help="seeds lo:hi",
+    )
     args = parser.parse_args()
-    ranges = [range(*map(int, r.split(":"))) for r in args.ranges]
+    ranges = args.ranges
     runs = record_box2d_runs(HELD_OUT_SEQUENCES, range(4, 8), 400)
     box2d = {r: box2d_in_fresh_envs(list(r)) for r in ranges}
     for frame_skip in args.substeps:
