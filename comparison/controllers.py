@@ -8,8 +8,9 @@ action is the heuristic of the latest observation.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -137,6 +138,15 @@ def run_controllers(
             log(f"  {c:9s} on {env_id}: {len(seeds)} episodes")
         env.close()
     return ControllerResults(list(seeds), out)
+
+
+def heuristic_episodes(env_id: str, seeds: Iterable[int], **env_kwargs: Any) -> list[Episode]:
+    """The heuristic walker over ``seeds`` in one env made from ``env_id`` and ``env_kwargs``,
+    the seeds played one after another."""
+    env = gym.make(env_id, **env_kwargs)
+    episodes = [run_episode(env, "heuristic", s) for s in seeds]
+    env.close()
+    return episodes
 
 
 def box2d_in_fresh_envs(seeds: list[int]) -> list[Episode]:

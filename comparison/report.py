@@ -7,6 +7,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from bipedal_mj.registration import V2_ID
 from comparison import (
     controllers,
     differences,
@@ -232,7 +233,7 @@ def _summary(
             b, m = hard["heuristic"]["Box2D"][what], hard["heuristic"]["MuJoCo"][what]
             rows.append([f"hardcore heuristic {what}", b.fmt(2), m.fmt(2), ""])
     if v2 is not None:
-        against = list(v2["against"].values())[-1]
+        against = v2["against"][V2_ID]
         verdict = ", ".join(
             f"{c.what} {'z' if 'z' in c.statistic else 't'} {c.value:+.2f}" for c in against
         )

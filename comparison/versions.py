@@ -7,19 +7,10 @@ errors from Box2D's states of its heuristic walk, with the landing leg's knee sp
 
 from __future__ import annotations
 
-import gymnasium as gym
-
 from comparison import stats
 from comparison.common import md_table
-from comparison.controllers import Episode, run_episode
+from comparison.controllers import Episode, heuristic_episodes
 from comparison.model_fit import TransitionResidual, landing_summary, record_box2d_runs
-
-
-def heuristic_walks(env_id: str, seeds: list[int]) -> list[Episode]:
-    env = gym.make(env_id)
-    episodes = [run_episode(env, "heuristic", s) for s in seeds]
-    env.close()
-    return episodes
 
 
 def one_step_landing(seeds: list[int], steps: int = 600) -> dict[str, tuple[float, ...]]:
@@ -44,7 +35,7 @@ def section(
     landing errors on ``one_step_seeds``."""
     from bipedal_mj.registration import DEFAULT_ID, V2_ID
 
-    v2 = heuristic_walks(V2_ID, seeds)
+    v2 = heuristic_episodes(V2_ID, seeds)
     against = {
         DEFAULT_ID: stats.compare_episodes(box2d, v1),
         V2_ID: stats.compare_episodes(box2d, v2),

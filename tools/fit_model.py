@@ -91,17 +91,17 @@ def main() -> None:
 
     start = time.perf_counter()
     seeds, held_seeds = range(args.seeds), range(args.seeds, 2 * args.seeds)
-    substeps = {} if args.substeps is None else {"frame_skip": args.substeps}
+    env_kwargs = {} if args.substeps is None else {"frame_skip": args.substeps}
     if args.landing:
-        substeps |= V2_KWARGS
+        env_kwargs |= V2_KWARGS
     fit = TransitionResidual(
-        record_box2d_runs(FIT_SEQUENCES, seeds, args.steps), args.horizon, args.stride, **substeps
+        record_box2d_runs(FIT_SEQUENCES, seeds, args.steps), args.horizon, args.stride, **env_kwargs
     )
     held = TransitionResidual(
         record_box2d_runs(HELD_OUT_SEQUENCES, held_seeds, args.steps),
         args.horizon,
         args.stride,
-        **substeps,
+        **env_kwargs,
     )
     base = read_model_values(fit.model)
     before = {"fit": fit.cost(base), "held_out": held.cost(base)}
@@ -130,7 +130,7 @@ def main() -> None:
     print(f"{fit.evaluations + held.evaluations} evaluations, {time.perf_counter() - start:.0f} s")
     result = {
         "env_id": MUJOCO_ID,
-        "env_kwargs": substeps,
+        "env_kwargs": env_kwargs,
         "frame_skip": fit.env.unwrapped.physics.frame_skip,
         "before": base,
         "seeds": args.seeds,
@@ -141,8 +141,8 @@ def main() -> None:
         "cost_before": before,
         "cost_after": after,
         "heuristic": {
-            "before": closed_loop_checks(None, **substeps),
-            "fitted": closed_loop_checks(fitted, **substeps),
+            "before": closed_loop_checks(None, **env_kwargs),
+            "fitted": closed_loop_checks(fitted, **env_kwargs),
         },
     }
     out = Path(args.json)

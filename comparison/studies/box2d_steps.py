@@ -26,7 +26,7 @@ from typing import Any
 import gymnasium as gym
 
 from comparison.common import seed_range
-from comparison.controllers import Episode, run_episode
+from comparison.controllers import Episode, heuristic_episodes, run_episode
 from comparison.stats import versus_box2d
 from comparison.trajectories import BOX2D_ID
 
@@ -69,12 +69,7 @@ def mujoco_walks(seeds: range) -> dict[str, list[Episode]]:
     import bipedal_mj  # noqa: F401  (registers the ids)
     from bipedal_mj.registration import DEFAULT_ID, V2_ID
 
-    out = {}
-    for env_id in (DEFAULT_ID, V2_ID):
-        env = gym.make(env_id)
-        out[env_id] = [run_episode(env, "heuristic", s) for s in seeds]
-        env.close()
-    return out
+    return {env_id: heuristic_episodes(env_id, seeds) for env_id in (DEFAULT_ID, V2_ID)}
 
 
 def describe(splits: int, toi: bool) -> str:

@@ -37,7 +37,7 @@ import numpy as np
 import bipedal_mj  # noqa: F401  (registers the ids)
 from bipedal_mj.registration import DEFAULT_ID, V2_ID, V2_KWARGS
 from comparison.common import seed_range
-from comparison.controllers import box2d_in_fresh_envs, run_episode
+from comparison.controllers import box2d_in_fresh_envs, heuristic_episodes
 from comparison.model_fit import (
     STATE_SCALES,
     TransitionResidual,
@@ -202,9 +202,7 @@ def heuristic_table(ranges: list[range]) -> None:
     for r in ranges:
         box2d = box2d_in_fresh_envs(list(r))
         for name, kwargs in CANDIDATES.items():
-            env = gym.make(DEFAULT_ID, **kwargs)
-            episodes = [run_episode(env, "heuristic", seed) for seed in r]
-            env.close()
+            episodes = heuristic_episodes(DEFAULT_ID, r, **kwargs)
             print(f"{name}, heuristic seeds {r.start}-{r.stop - 1}: "
                   f"{versus_box2d(box2d, episodes)}", flush=True)  # fmt: skip
 
