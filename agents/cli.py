@@ -12,7 +12,13 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from agents.config import ALGOS, PRESETS, SPLIT_SEEDS, Config
-from agents.config_flags import add_config_flags, config_changes, flag, positive_int
+from agents.config_flags import (
+    add_config_flags,
+    config_changes,
+    flag,
+    json_object,
+    positive_int,
+)
 from agents.errors import AgentsError, UsageError
 
 
@@ -50,6 +56,11 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument("--num-envs", type=positive_int, default=16)
     e.add_argument("--env", default=None, help="evaluate on another env with the same spaces")
     e.add_argument("--json", default=None, metavar="PATH", help="also write results as JSON")
+    e.add_argument(
+        "--env-kwargs", type=json_object, default=None, metavar="JSON",
+        help='the env\'s keyword arguments, e.g. \'{"friction_scale_range": [0.5, 0.5]}\' for '
+        "slippery ground (default: none, whatever the run trained with)",
+    )  # fmt: skip
 
     r = sub.add_parser("record", help="headless MP4 of the policy walking")
     r.add_argument("checkpoint", help="checkpoint file or run directory")
@@ -133,6 +144,7 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
         num_envs=args.num_envs,
         env_id=args.env,
         json_out=args.json,
+        env_kwargs=args.env_kwargs,
     )
     print(format_table(result, str(args.checkpoint)))
     return 0

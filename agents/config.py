@@ -7,8 +7,9 @@ and into every checkpoint, so a run can always be reproduced or resumed from its
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, field, fields
 from typing import Any
 
 from agents.errors import UsageError
@@ -52,6 +53,11 @@ class Config:
     """``ppo`` or ``ppo-icm`` (PPO plus intrinsic curiosity reward)."""
     env_id: str = "PlanarBiped-v1"
     """Gymnasium env id; needs a 1-D Box observation and a Box action space."""
+    env_kwargs: dict[str, Any] = field(default_factory=dict)
+    """Keyword arguments of the training env (``gymnasium.make_vec(env_id, **env_kwargs)``),
+    as JSON on the command line: e.g. ``{"friction_scale_range": [0.7, 1.3]}`` for domain
+    randomization (``bipedal_mj.domain``). Evaluation plays the plain ``env_id`` unless told
+    otherwise."""
     total_steps: int = 5_000_000
     """Environment steps (transitions, summed over all envs) to train for; rounded up to a
     whole number of updates."""
@@ -173,6 +179,16 @@ class Config:
         if not 0.0 < self.gamma <= 1.0 or not 0.0 <= self.gae_lambda <= 1.0:
             raise UsageError("gamma must be in (0, 1] and gae_lambda in [0, 1]")
         self._check_numbers()
+        if not isinstance(self.env_kwargs, dict) or not all(
+            isinstance(k, str) for k in self.env_kwargs
+        ):
+            raise UsageError(
+                f"env_kwargs must be a dict of keyword arguments, got {self.env_kwargs!r}"
+            )
+        try:
+            json.dumps(self.env_kwargs, allow_nan=False)
+        except (TypeError, ValueError) as err:
+            raise UsageError(f"env_kwargs must be plain JSON values: {err}") from None
         return self
 
     def _check_numbers(self) -> None:

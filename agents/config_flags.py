@@ -11,6 +11,7 @@ import argparse
 import ast
 import functools
 import inspect
+import json
 import textwrap
 import types
 import typing
@@ -56,6 +57,17 @@ def positive_int(text: str) -> int:
     return value
 
 
+def json_object(text: str) -> dict:
+    """argparse type: a JSON object, such as '{"friction_scale_range": [0.7, 1.3]}'."""
+    try:
+        value = json.loads(text)
+    except json.JSONDecodeError as err:
+        raise argparse.ArgumentTypeError(f"not JSON ({err}): {text!r}") from None
+    if not isinstance(value, dict):
+        raise argparse.ArgumentTypeError(f"not a JSON object: {text!r}")
+    return value
+
+
 def _optional(parse):
     def parse_or_none(text: str):
         return None if text.lower() == "none" else parse(text)
@@ -74,6 +86,8 @@ def add_config_flags(parser: argparse.ArgumentParser) -> None:
         args = typing.get_args(hint)
         if hint is bool:
             kwargs["action"] = argparse.BooleanOptionalAction
+        elif typing.get_origin(hint) is dict:
+            kwargs.update(type=json_object, metavar="JSON")
         elif typing.get_origin(hint) is tuple:
             kwargs.update(nargs="+", type=args[0], metavar="N")
         elif typing.get_origin(hint) in (typing.Union, types.UnionType) and type(None) in args:

@@ -12,8 +12,9 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -114,6 +115,7 @@ class EvalResult:
     returns: list[float]
     lengths: list[int]
     fallen: list[bool]
+    env_kwargs: dict[str, Any] = field(default_factory=dict)  # the env's, beyond its id's
 
     @property
     def first_window_mean(self) -> float:
@@ -132,6 +134,7 @@ class EvalResult:
         r = np.asarray(self.returns, np.float64)
         return {
             "env_id": self.env_id,
+            "env_kwargs": self.env_kwargs,
             "policy": "deterministic" if self.deterministic else "stochastic",
             "seed": self.seed,
             "episodes": len(r),
@@ -147,13 +150,19 @@ class EvalResult:
 
 
 def run_episodes(
-    policy: Policy, env_id: str, episodes: int, seed: int = SPLIT_SEEDS["test"], num_envs: int = 16
+    policy: Policy,
+    env_id: str,
+    episodes: int,
+    seed: int = SPLIT_SEEDS["test"],
+    num_envs: int = 16,
+    env_kwargs: dict[str, Any] | None = None,
 ) -> EvalResult:
-    """Play ``episodes`` episodes on a vector env, batched over ``num_envs``."""
+    """Play ``episodes`` episodes on a vector env (made with ``env_kwargs``), batched over
+    ``num_envs``."""
     if episodes <= 0 or num_envs <= 0:
         raise UsageError("episodes and num_envs must be positive")
     num_envs = min(num_envs, episodes)
-    envs = make_vector_env(env_id, num_envs, seed)
+    envs = make_vector_env(env_id, num_envs, seed, env_kwargs=env_kwargs)
     try:
         check_spaces(envs)
         obs, _ = envs.reset()
@@ -179,8 +188,13 @@ def run_episodes(
     finally:
         envs.close()
     return EvalResult(
-        env_id, policy.deterministic, seed, returns.tolist(), lengths.tolist(), fallen.tolist()
-    )
+        env_id, policy.deterministic, seed, returns.tolist(), lengths.tolist(), fallen.tolist(),
+        dict(env_kwargs or {}),
+    )  # fmt: skip
+
+
+def _keywords(env_kwargs: dict[str, Any]) -> str:
+    return "".join(f" {key}={value}" for key, value in env_kwargs.items())
 
 
 def format_table(result: EvalResult, source: str = "") -> str:
@@ -188,7 +202,8 @@ def format_table(result: EvalResult, source: str = "") -> str:
     s = result.summary()
     head = f"evaluation of {source} " if source else "evaluation "
     lines = [
-        f"{head}on {s['env_id']} ({s['policy']} policy, seed {s['seed']})",
+        f"{head}on {s['env_id']}{_keywords(result.env_kwargs)} ({s['policy']} policy, "
+        f"seed {s['seed']})",
         "",
         "| episodes | max | average | min | std | passing rate | solved |",
         "|---|---|---|---|---|---|---|",
@@ -212,13 +227,16 @@ def evaluate(
     env_id: str | None = None,
     json_out: str | Path | None = None,
     torch_threads: int = 1,
+    env_kwargs: dict[str, Any] | None = None,
 ) -> EvalResult:
-    """Evaluate a checkpoint (or run dir); ``env_id`` overrides the env it was trained on."""
+    """Evaluate a checkpoint (or run dir); ``env_id`` overrides the env it was trained on, and
+    ``env_kwargs`` are the env's keyword arguments (None: the plain id, whatever the run
+    trained with, such as domain randomization)."""
     torch.set_num_threads(torch_threads)
     policy, payload = load_policy(path, deterministic=not stochastic, seed=seed)
     env_id = env_id or payload["env_id"]
     check_policy_fits(payload, env_id)
-    result = run_episodes(policy, env_id, episodes, seed, num_envs)
+    result = run_episodes(policy, env_id, episodes, seed, num_envs, env_kwargs)
     if json_out is not None:
         # As given (a shipped name or a run's path), not resolved: the file travels.
         data = {**result.summary(), "checkpoint": str(path), **asdict(result)}

@@ -97,7 +97,9 @@ class Run:
         torch.set_num_threads(cfg.torch_threads)  # on purpose: see Config.torch_threads
         self.rng = Randomness(cfg.seed)
         self._log: RunLog | None = None
-        self.envs = make_vector_env(cfg.env_id, cfg.num_envs, cfg.seed, cfg.env_threads)
+        self.envs = make_vector_env(
+            cfg.env_id, cfg.num_envs, cfg.seed, cfg.env_threads, cfg.env_kwargs
+        )
         try:
             self._build()
         except Exception:

@@ -131,20 +131,42 @@ def _slot_episode_seed(base: int, num_envs: int, slot: int, k: int) -> int:
 
 
 def make_vector_env(
-    env_id: str, num_envs: int, seed: int, env_threads: int = 1
+    env_id: str,
+    num_envs: int,
+    seed: int,
+    env_threads: int = 1,
+    env_kwargs: dict[str, Any] | None = None,
 ) -> gym.vector.VectorEnv:
     """Vector env with SAME_STEP autoreset and per-episode seeding (see module doc).
 
     An env registered with its own batched vector env (PlanarBiped-v1's steps every copy from
     C, on ``env_threads`` threads) gets that one, which seeds episodes and snapshots itself
     exactly; any other a SyncVectorEnv of ``EpisodeSeeding``-wrapped copies. The first
-    ``reset()`` uses ``seed``.
+    ``reset()`` uses ``seed``. ``env_kwargs`` go to every copy; a UsageError says which the env
+    refused.
     """
     spec = check_env_id(env_id)
+    try:
+        return _make_vector_env(spec, num_envs, int(seed), env_threads, env_kwargs or {})
+    except (TypeError, ValueError) as err:
+        if not env_kwargs:
+            raise
+        raise UsageError(f"{env_id} refused env_kwargs {env_kwargs!r}: {err}") from None
+
+
+def _make_vector_env(
+    spec: gym.envs.registration.EnvSpec,
+    num_envs: int,
+    seed: int,
+    env_threads: int,
+    env_kwargs: dict[str, Any],
+) -> gym.vector.VectorEnv:
+    env_id = spec.id
     if spec.vector_entry_point == NATIVE_VECTOR_ENTRY_POINT:
         envs = gym.make_vec(
-            env_id, num_envs=num_envs, vectorization_mode="vector_entry_point", nthread=env_threads
-        )
+            env_id, num_envs=num_envs, vectorization_mode="vector_entry_point",
+            nthread=env_threads, **env_kwargs,
+        )  # fmt: skip
         base = int(seed)
         envs.unwrapped.seed_every_episode(functools.partial(_slot_episode_seed, base, num_envs))
         envs.action_space.seed(base)
@@ -155,6 +177,7 @@ def make_vector_env(
         vectorization_mode="sync",
         vector_kwargs={"autoreset_mode": gym.vector.AutoresetMode.SAME_STEP},
         wrappers=[EpisodeSeeding],
+        **env_kwargs,
     )
     envs.set_attr("slot", list(range(num_envs)))
     envs.set_attr("stride", num_envs)

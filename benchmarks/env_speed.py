@@ -14,13 +14,15 @@ resets are part of the cost:
   ``forward`` calls are not counted); for the single env and the native vector env.
 
     python -m benchmarks.env_speed [--env PlanarBiped-v1 ...] [--sizes 1 8 32 128] [--steps 4000]
-        [--rounds 1] [--no-async] [--chart PNG]
+        [--rounds 1] [--no-async] [--randomize] [--chart PNG]
 
 The last lines are the ratios: single env against Box2D's (target >= 1.5) and against its
 floor (target <= 1.5); the native vector env against envpool at the same N and threads
 (target >= 1.4), its floor alone against envpool, against Box2D's single env, and against its
-floor (target <= 1.3). With ``--rounds R`` everything is measured R times in turn and each
-ratio is the median of its R per-round values (each listed).
+floor (target <= 1.3); with ``--randomize``, the native vector env with every domain-randomization
+knob on (``bipedal_mj.domain.EVERY_KNOB``) against it plain (target >= 0.9). With ``--rounds R``
+everything is measured R times in turn and each ratio is the median of its R per-round values
+(each listed).
 """
 
 from __future__ import annotations
@@ -31,6 +33,7 @@ import os
 import platform
 import statistics
 
+from bipedal_mj.domain import EVERY_KNOB
 from bipedal_mj.registration import DEFAULT_ID
 from bipedal_mj.throughput import NATIVE, SAME_STEP, envpool_env, single_env, vector_env
 
@@ -84,7 +87,18 @@ def measure(args: argparse.Namespace, row: str) -> tuple[dict, dict, dict]:
             (f"{env} native, 1 thread", env, NATIVE, {"nthread": 1}),
             (f"{env} native, 2 threads", env, NATIVE, {"nthread": 2}),
         ]
+        if args.randomize:
+            configs += [
+                (
+                    f"{env} native randomized, {t} thread(s)",
+                    env,
+                    NATIVE,
+                    {"nthread": t} | EVERY_KNOB,
+                )
+                for t in (1, 2)
+            ]
     native, pools = {}, {}  # native: (rate, its floor) by (env, N, threads)
+    randomized = {}  # the native env's rate with every domain knob on, by (env, N, threads)
     curves: dict[str, dict[int, float]] = {}
     for n in args.sizes:
         for threads in (1, 2):
@@ -101,11 +115,16 @@ def measure(args: argparse.Namespace, row: str) -> tuple[dict, dict, dict]:
             rate, floor = vector_env(env_id, n, mode, kwargs, args.steps)
             print(row.format(f"{label} N={n}", rate))
             curves.setdefault(label, {})[n] = rate
-            if mode == NATIVE:
+            if mode == NATIVE and "randomized" in label:
+                randomized[(env_id, n, kwargs["nthread"])] = rate
+            elif mode == NATIVE:
                 threads = kwargs["nthread"]
                 print(row.format(f"  MuJoCo floor N={n}, {threads} thread(s)", floor))
                 curves.setdefault(f"{env_id} MuJoCo floor, {threads} thread(s)", {})[n] = floor
                 native[(env_id, n, threads)] = rate, floor
+    for (env, n, threads), rate in randomized.items():
+        which = f"{env} native N={n}, {threads} thread(s)"
+        ratios[f"{which}: randomized / plain (target >= 0.9)"] = rate / native[(env, n, threads)][0]
     for (env, n, threads), (rate, floor) in native.items():
         which = f"{env} native N={n}, {threads} thread(s)"
         if (n, threads) in pools:
@@ -125,6 +144,10 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=4000, help="env steps per measurement")
     parser.add_argument("--rounds", type=int, default=1, help="measure everything this often")
     parser.add_argument("--no-async", action="store_true", help="skip Box2D's async vector env")
+    parser.add_argument(
+        "--randomize", action="store_true",
+        help="also the native vector env with every domain-randomization knob on",
+    )  # fmt: skip
     parser.add_argument("--chart", default=None, metavar="PNG", help="also draw the rates here")
     args = parser.parse_args()
     print(f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, ", end="")

@@ -65,7 +65,9 @@ class PlanarBipedEnv(TaskEnv, gym.Env):
     change of shaping minus ``ctrl_cost_weight * sum(|a|)``. A fall (the hull touches the ground)
     or walking off the start (x < 0) gives ``fall_penalty`` instead. ``info`` has each term:
     ``reward_forward``, ``reward_angle``, ``reward_ctrl``, ``reward_fall``; they add up to the
-    reward. It also has ``x_position``, ``x_velocity``, ``fallen`` and ``diverged``.
+    reward. It also has ``x_position``, ``x_velocity``, ``fallen`` and ``diverged``; with domain
+    randomization on, a reset's ``info`` has each knob's drawn value under its name
+    (``friction_scale``, ``body_mass_scale``, ...).
 
     ## Starting state
 
@@ -111,6 +113,17 @@ class PlanarBipedEnv(TaskEnv, gym.Env):
     | ``xml_file`` | ``None`` | the walker's MJCF instead of ``envs/planar_biped.xml``: a copy |
     |  |  | with changes that keeps its names and layout; it starts in the start state |
     |  |  | tabulated for the shipped file; results on it are of no registered id |
+    | ``body_mass_scale_range`` | ``None`` | domain randomization (``bipedal_mj.domain``), each |
+    |  |  | knob ``(low, high)``, drawn per episode: each body's mass and inertia |
+    |  |  | scale (or one pair per body: hull, upper 1, lower 1, upper 2, lower 2) |
+    | ``friction_scale_range`` | ``None`` | scale of the ground contacts' friction |
+    | ``motor_torque_scale_range`` | ``None`` | scale of the motors' torque limit (80) |
+    | ``motor_speed_scale_range`` | ``None`` | scale of the motors' target speeds (4, 6) |
+    | ``joint_damping_scale_range`` | ``None`` | scale of the hips' and knees' damping |
+    | ``contact_softness_range`` | ``None`` | scale of the contacts' time constant (> 1 softer) |
+    | ``push_range`` | ``None`` | the hull's initial push, in [-50, 50] (Box2D's: [-5, 5]) |
+    | ``terrain_roughness_range`` | ``None`` | the grass's bumpiness, instead of |
+    |  |  | ``terrain_roughness`` |
     | ``width``, ``height`` | ``600``, ``400`` | frame size of ``rgb_array`` |
     | ``draw_lidar`` | ``True`` | draw the lidar rays in frames |
 
@@ -248,5 +261,6 @@ class PlanarBipedEnv(TaskEnv, gym.Env):
 
 
 def _first(info: dict[str, np.ndarray]) -> dict[str, Any]:
-    """The first walker's entries of a batched info, as Python scalars."""
-    return {key: value.item(0) for key, value in info.items()}
+    """The first walker's entries of a batched info: Python scalars, or arrays for values that
+    are arrays per walker (``body_mass_scale``)."""
+    return {key: value.item(0) if value.ndim == 1 else value[0] for key, value in info.items()}

@@ -285,15 +285,15 @@ def clip_if_finite(a, out):  # pragma: no cover (compiled)
 
 
 @numba.njit(cache=True)
-def drive(actions, speeds, max_torque, rotor_speeds, torque_limits):  # pragma: no cover
-    """Box2D's motor inputs: each rotor spun at ``speeds[j] * sign(a)``, its torque bounded by
-    ``max_torque * |a|``."""
+def drive(actions, speeds, max_torques, rotor_speeds, torque_limits):  # pragma: no cover
+    """Box2D's motor inputs: walker i's rotor j spun at ``speeds[i, j] * sign(a)``, its torque
+    bounded by ``max_torques[i, j] * |a|``."""
     for i in range(actions.shape[0]):
         for j in range(actions.shape[1]):
             a = actions[i, j]
             sign = 1.0 if a > 0 else -1.0 if a < 0 else 0.0  # as np.sign, but -0.0 gives 0.0
-            rotor_speeds[i, j] = speeds[j] * sign
-            torque_limits[i, j] = max_torque * abs(a)
+            rotor_speeds[i, j] = speeds[i, j] * sign
+            torque_limits[i, j] = max_torques[i, j] * abs(a)
 
 
 @numba.njit(cache=True)

@@ -133,6 +133,19 @@ def userdata_row(model: mujoco.MjModel, touching: float = BOX2D_TOUCHING) -> np.
     return row
 
 
+def scaled_row(row: np.ndarray, leg_mass_scales, friction_scale: float) -> np.ndarray:
+    """``row`` (``userdata_row``'s) for a walker whose lower legs' masses and inertias are
+    scaled by ``leg_mass_scales`` (lower leg 1, 2) and whose ground friction by
+    ``friction_scale`` (``bipedal_mj.domain``)."""
+    out = row.copy()
+    out[MU] *= friction_scale
+    for k, scale in enumerate(leg_mass_scales):
+        block = HEADER + k * LEG_BLOCK
+        out[block + MASS] *= scale
+        out[block + INERTIA] *= scale
+    return out
+
+
 def inertia_about_y(model: mujoco.MjModel, body: int) -> float:
     """``body``'s moment of inertia about the y axis of its frame (the plane's normal), from its
     principal moments and their frame."""

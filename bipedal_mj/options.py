@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from bipedal_mj.constants import INITIAL_RANDOM
+from bipedal_mj.domain import KNOBS, DomainRanges, check_range
 from bipedal_mj.reward import RewardWeights
 from bipedal_mj.terrain import Terrain, terrain_from
 from bipedal_mj.tiles import N_OBSTACLE_TILES, WINDOW_AHEAD, WINDOW_BEHIND
@@ -48,6 +49,15 @@ class TaskOptions:
     toi_landing: bool = False
     start: str = "settled"
     xml_file: str | os.PathLike | None = None
+    # Domain randomization (bipedal_mj.domain): (low, high) per knob, drawn every episode.
+    body_mass_scale_range: tuple | None = None  # (low, high), or one pair per body
+    friction_scale_range: tuple[float, float] | None = None
+    motor_torque_scale_range: tuple[float, float] | None = None
+    motor_speed_scale_range: tuple[float, float] | None = None
+    joint_damping_scale_range: tuple[float, float] | None = None
+    contact_softness_range: tuple[float, float] | None = None
+    push_range: tuple[float, float] | None = None
+    terrain_roughness_range: tuple[float, float] | None = None
 
     def __post_init__(self) -> None:
         check_bool("hardcore", self.hardcore)
@@ -70,6 +80,14 @@ class TaskOptions:
             )
         if self.xml_file is not None:
             check_file("xml_file", self.xml_file)
+        for knob in KNOBS:  # frozen: the checked (low, high) floats replace what was given
+            keyword = f"{knob.name}_range"
+            object.__setattr__(self, keyword, check_range(knob, getattr(self, keyword)))
+        if self.terrain_roughness_range is not None and self.terrain_roughness != 1.0:
+            raise ValueError(
+                "give terrain_roughness or terrain_roughness_range, not both: the range draws "
+                "each episode's roughness"
+            )
 
     @classmethod
     def given(cls, owner: str, keywords: dict[str, Any]) -> TaskOptions:
@@ -80,6 +98,11 @@ class TaskOptions:
             if name not in TASK_KEYWORDS:
                 raise TypeError(f"{owner}() got an unexpected keyword argument {name!r}")
         return cls(**keywords)
+
+    @property
+    def domain(self) -> DomainRanges | None:
+        """The randomized knobs' ranges, None when every knob is off."""
+        return DomainRanges.from_keywords({f.name: getattr(self, f.name) for f in fields(self)})
 
     @property
     def weights(self) -> RewardWeights:

@@ -20,6 +20,7 @@ from mujoco.batch import MODEL_FIELDS, Batch
 from bipedal_mj import kernels
 from bipedal_mj.constants import FPS, MOTORS_TORQUE, SPEED_HIP, SPEED_KNEE, TERRAIN_STEP
 from bipedal_mj.contacts import LegContacts
+from bipedal_mj.domain import DomainWriter
 from bipedal_mj.kernels import N_READINGS
 from bipedal_mj.lidar import Lidar
 from bipedal_mj.model import build_model
@@ -125,6 +126,19 @@ class BipedPhysics:
         self._state_fields = _STATE_FIELDS + (("userdata", "eq_active") if self._landing else ())
         self._rotor_speeds = qvel[:, self.index.rotor_dofs]  # live (n, 4): the target speeds
         self._motor_torque_limits = b.expand("tendon_frictionloss")[:, self.index.motor_tendons]
+        # Each walker's motors (Box2D's unless randomized): target speeds and torques at |a| = 1.
+        self._motor_speeds = np.tile(MOTOR_SPEEDS, (n, 1))
+        self._motor_torques = np.full((n, len(MOTOR_SPEEDS)), MOTORS_TORQUE)
+        self._domain = None
+        self._per_walker_fields = _PER_WALKER_FIELDS
+        if options.domain is not None:
+            rows = None
+            if self._landing is not None:  # the callback's rows, per walker, at every reset
+                rows = np.tile(self._userdata_row, (n, 1))
+            self._domain = DomainWriter(
+                options.domain, self.model, b, self._motor_speeds, self._motor_torques, rows
+            )
+            self._per_walker_fields += self._domain.fields
         self._sensordata = b.bind("sensordata")
         self._time = b.bind("time")
         mocap_pos, mocap_quat = b.bind("mocap_pos"), b.bind("mocap_quat")
@@ -164,10 +178,21 @@ class BipedPhysics:
 
     # -- episodes ------------------------------------------------------------------------------
 
-    def reset(self, ids: Sequence[int], terrains: Sequence[Terrain], pushes: Sequence[float]):
-        """Start walkers ``ids`` on ``terrains``, in Box2D's settled state after ``pushes``."""
+    def reset(
+        self,
+        ids: Sequence[int],
+        terrains: Sequence[Terrain],
+        pushes: Sequence[float],
+        domains: Sequence[dict] | None = None,
+    ):
+        """Start walkers ``ids`` on ``terrains``, in Box2D's settled state after ``pushes``, on
+        the randomized values ``domains`` (``bipedal_mj.domain``; needs the knobs on)."""
         ids = np.asarray(ids, dtype=np.int64)
         self.batch.reset(ids, stage=mujoco.mjtStage.mjSTAGE_NONE)
+        if domains is not None:
+            assert self._domain is not None, "randomized values need the knobs that draw them"
+            for i, values in zip(ids, domains, strict=True):
+                self._domain.write(int(i), values)
         for i, terrain, push in zip(ids, terrains, pushes, strict=True):
             self.terrains[i] = terrain
             self._ground[i].reset(ground_pieces(terrain))
@@ -180,7 +205,7 @@ class BipedPhysics:
                 self._qvel_all[i, self.index.knee_gap_qvel] = speeds
         self._cells[ids] = -1
         if self._landing is not None:
-            self._userdata[ids] = self._userdata_row
+            self._userdata[ids] = self._landing_rows(ids)
             self._eq_active[ids] = 1
         self._place_tiles(ids)
         self.batch.forward(ids)
@@ -194,11 +219,18 @@ class BipedPhysics:
         self._qpos_all[i, :walker], self._qvel_all[i, :walker] = 0.0, 0.0
         self.qpos[i], self.qvel[i] = qpos, qvel
         if self._landing is not None:  # no leg stopped, the knees' equalities on
-            self._userdata[i], self._eq_active[i] = self._userdata_row, 1
+            self._userdata[i], self._eq_active[i] = self._landing_rows(i), 1
+
+    def _landing_rows(self, ids):
+        """The landing callback's userdata a walker starts with: its own, when randomized."""
+        return self._userdata_row if self._domain is None else self._domain.landing_rows[ids]
 
     def step(self, actions: np.ndarray) -> StepEvents:
         """Advance every walker one control step under ``actions``, (n, 4) clipped to [-1, 1]."""
-        drive_motors(actions, self._rotor_speeds, self._motor_torque_limits)
+        drive_motors(
+            actions, self._rotor_speeds, self._motor_torque_limits,
+            self._motor_speeds, self._motor_torques,
+        )  # fmt: skip
         self._place_tiles()
         # A walker whose state went bad stops stepping, so its clock stops short of this.
         expected = self._time + (self.frame_skip - 0.5) * self.model.opt.timestep
@@ -254,7 +286,9 @@ class BipedPhysics:
         b = self.batch
         return {
             "state": {f: b.bind(f).copy() for f in self._state_fields},
-            "model": {f: b.expand(f).copy() for f in _PER_WALKER_FIELDS},
+            "model": {f: b.expand(f).copy() for f in self._per_walker_fields},
+            "motors": (self._motor_speeds.copy(), self._motor_torques.copy()),
+            "landing_rows": None if self._domain is None else _copy(self._domain.landing_rows),
             "terrains": [None if t is None else t.as_dict() for t in self.terrains],
             "windows": [w.snapshot() for w in self._ground + self._obstacles],
             "contacts": self._legs.get_state(),
@@ -269,7 +303,7 @@ class BipedPhysics:
         freedom; it cannot tell a snapshot of the same layout with other parameters.
         """
         b = self.batch
-        want = {f: b.expand(f).shape for f in _PER_WALKER_FIELDS}
+        want = {f: b.expand(f).shape for f in self._per_walker_fields}
         want |= {f: b.bind(f).shape for f in self._state_fields}
         got = {f: np.shape(v) for part in ("model", "state") for f, v in state[part].items()}
         _check_fits("the snapshot", got, want)
@@ -286,6 +320,9 @@ class BipedPhysics:
             b.expand(field)[:] = value
         for field, value in state["state"].items():
             b.bind(field)[:] = value
+        self._motor_speeds[:], self._motor_torques[:] = state["motors"]
+        if self._domain is not None and self._domain.landing_rows is not None:
+            self._domain.landing_rows[:] = state["landing_rows"]
         self._legs.set_state(state["contacts"])
         self._tile_pieces, self._cells = (a.copy() for a in state["tiles"])
         b.forward()
@@ -431,6 +468,10 @@ def walker_columns(field: np.ndarray, columns: np.ndarray) -> np.ndarray | Walke
     return WalkerColumns(field, columns)
 
 
+def _copy(array: np.ndarray | None) -> np.ndarray | None:
+    return None if array is None else array.copy()
+
+
 def _check_fits(what: str, got: dict[str, tuple], want: dict[str, tuple]) -> None:
     """Refuse state whose fields' shapes are not these walkers' (``got`` against ``want``)."""
     if got != want:
@@ -441,8 +482,18 @@ def _check_fits(what: str, got: dict[str, tuple], want: dict[str, tuple]) -> Non
         )
 
 
-def drive_motors(actions: np.ndarray, rotor_speeds: np.ndarray, torque_limits: np.ndarray) -> None:
+def drive_motors(
+    actions: np.ndarray,
+    rotor_speeds: np.ndarray,
+    torque_limits: np.ndarray,
+    speeds: np.ndarray | None = None,
+    torques: np.ndarray | None = None,
+) -> None:
     """Box2D's motor law, into the rotors' speeds and the motor tendons' torque bounds, (n, 4)
-    each: speed ``MOTOR_SPEEDS * sign(a)`` with torque up to ``MOTORS_TORQUE * |a|``, for
-    ``actions`` (n, 4) clipped to [-1, 1] (the studies drive a bare MjData by it too)."""
-    kernels.drive(actions, MOTOR_SPEEDS, MOTORS_TORQUE, rotor_speeds, torque_limits)
+    each: speed ``speeds * sign(a)`` with torque up to ``torques * |a|``, for ``actions`` (n, 4)
+    clipped to [-1, 1]. ``speeds`` and ``torques`` are (n, 4) per walker, by default Box2D's
+    ``MOTOR_SPEEDS`` and ``MOTORS_TORQUE`` (the studies drive a bare MjData by it too)."""
+    n = len(actions)
+    speeds = np.tile(MOTOR_SPEEDS, (n, 1)) if speeds is None else speeds
+    torques = np.full((n, len(MOTOR_SPEEDS)), MOTORS_TORQUE) if torques is None else torques
+    kernels.drive(actions, speeds, torques, rotor_speeds, torque_limits)

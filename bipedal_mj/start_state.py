@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from bipedal_mj.constants import INITIAL_RANDOM
 from bipedal_mj.model import model_path
 
 START_STATE_FILE = model_path().parent / "box2d_start_state.json"
@@ -42,7 +43,14 @@ class StartState:
         return self._interpolate(gaps, push), self._interpolate(speeds, push)
 
     def _interpolate(self, table: np.ndarray, push: float) -> np.ndarray:
-        return np.array([np.interp(push, self.push, col) for col in table.T])
+        inside = min(max(push, -INITIAL_RANDOM), INITIAL_RANDOM)
+        state = np.array([np.interp(inside, self.push, col) for col in table.T])
+        if push != inside:
+            # Pushes beyond Box2D's (only domain randomization draws them) go on along the
+            # table's least-squares line: an extrapolation, not a state Box2D was seen in.
+            slope = np.polyfit(self.push, table, 1)[0]
+            state += slope * (push - inside)
+        return state
 
 
 def load_start_state(at_reset: bool = False) -> StartState:

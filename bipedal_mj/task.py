@@ -39,6 +39,7 @@ class BipedTask:
 
     def __init__(self, options: TaskOptions, n: int = 1, nthread: int = 1) -> None:
         self.options = options
+        self._domain = options.domain
         self.physics = BipedPhysics(options, n, nthread)
         self._prev_x = np.zeros(n)
         self._prev_angle = np.zeros(n)
@@ -58,21 +59,30 @@ class BipedTask:
     ) -> tuple[np.ndarray, dict[str, np.ndarray]]:
         """New courses and start states for walkers ``ids``, drawn from their ``rngs``; a course
         given in ``terrains`` is run instead of the drawn one."""
-        courses, drawn = [], []
+        courses, drawn, domains = [], [], []
         hardcore, roughness = self.options.hardcore, self.options.terrain_roughness
         for k, (rng, push) in enumerate(zip(rngs, pushes, strict=True)):
+            # The episode's randomized values come first, as its course needs its roughness.
+            values = {} if self._domain is None else self._domain.draw(rng)
             # Drawn even when a course is given, so the push that follows is the one this seed
             # draws: a course replayed with its seed replays its episode.
-            course, box2d_push = draw_reset(rng, hardcore, roughness)
+            course, box2d_push = draw_reset(
+                rng, hardcore, values.get("terrain_roughness", roughness)
+            )
             given = None if terrains is None else terrains[k]
             courses.append(course if given is None else given)
-            drawn.append(box2d_push if push is None else push)
-        self.physics.reset(ids, courses, drawn)
+            drawn.append(values.get("push", box2d_push) if push is None else push)
+            if "push" in values:  # a reset's "push" option overrides the draw
+                values["push"] = drawn[-1]
+            domains.append(values)
+        self.physics.reset(ids, courses, drawn, domains if self._domain else None)
         obs, readings = self._observe(ids)
         self._prev_x[ids], self._prev_angle[ids] = readings.x, readings.angle
         n = len(ids)
         info = {"x_position": readings.x, "x_velocity": readings.vx}
         info.update(fallen=np.zeros(n, dtype=bool), diverged=np.zeros(n, dtype=bool))
+        if self._domain is not None:  # each knob's draws, under its name
+            info.update({name: np.array([v[name] for v in domains]) for name in domains[0]})
         return obs, info
 
     def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict]:

@@ -182,7 +182,11 @@ class PlanarBipedVectorEnv(TaskEnv, VectorEnv):
         obs[ids] = new_obs
         out = _masked(info, everyone)
         for key, value in reset_info.items():
+            if key not in out:  # only a reset reports it (the randomized values)
+                out[key] = np.zeros((self.num_envs, *value.shape[1:]), dtype=value.dtype)
+                out[f"_{key}"] = np.zeros(self.num_envs, dtype=bool)
             out[key][ids] = value
+            out[f"_{key}"][ids] = True
         for key in info.keys() - reset_info.keys():
             out[key][ids] = 0
             out[f"_{key}"][ids] = False
@@ -195,6 +199,7 @@ def _masked(info: dict[str, np.ndarray], mask: np.ndarray) -> dict[str, np.ndarr
     out: dict[str, np.ndarray] = {}
     everyone = mask.all()
     for key, value in info.items():
-        out[key] = value.copy() if everyone else np.where(mask, value, np.zeros_like(value))
+        where = mask.reshape(-1, *[1] * (value.ndim - 1))  # a row per env, for (n, k) values
+        out[key] = value.copy() if everyone else np.where(where, value, np.zeros_like(value))
         out[f"_{key}"] = mask.copy()
     return out

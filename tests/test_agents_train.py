@@ -383,3 +383,42 @@ def test_train_refuses_existing_run_and_bad_resume_args(trained_run, capsys):
     assert rc == 2 and "drop --seed" in err
     with pytest.raises(UsageError):
         get_preset("study").replace(minibatch_size=1000).validate()
+
+
+def test_training_takes_env_kwargs_and_evaluation_the_plain_env(tmp_path, capsys):
+    out = tmp_path / "run"
+    kwargs = '{"friction_scale_range": [0.7, 1.3], "body_mass_scale_range": [0.9, 1.1]}'
+    argv = ["train", "--env", ENV, "--steps", "2048", "--out", str(out), "--no-progress"]
+    assert main([*argv, "--env-kwargs", kwargs]) == 0
+    config = json.loads((out / "config.json").read_text())
+    assert config["env_kwargs"] == json.loads(kwargs)
+    from agents.train import Run
+
+    with Run(_cfg(env_kwargs=json.loads(kwargs)), tmp_path) as run:  # the envs it trains on
+        ranges = set(run.envs.unwrapped.physics._domain.ranges.ranges)
+    assert ranges == {("friction_scale", (0.7, 1.3)), ("body_mass_scale", (0.9, 1.1))}
+    # A slippery-ground evaluation names its keywords; the plain one has none.
+    slippery = '{"friction_scale_range": [0.5, 0.5]}'
+    json_out = tmp_path / "slippery.json"
+    evaluate_argv = ["evaluate", str(out), "--episodes", "2", "--json", str(json_out)]
+    assert main([*evaluate_argv, "--env-kwargs", slippery]) == 0
+    assert json.loads(json_out.read_text())["env_kwargs"] == json.loads(slippery)
+    assert main(evaluate_argv) == 0
+    assert json.loads(json_out.read_text())["env_kwargs"] == {}
+
+
+@pytest.mark.parametrize(
+    ("flags", "message"),
+    [
+        (["--env-kwargs", "[1, 2]"], "not a JSON object"),
+        (["--env-kwargs", '{"friction_scale_range": [2, 1]}'], "friction_scale_range must"),
+        (["--env-kwargs", '{"gravity": 3}'], "unexpected keyword argument 'gravity'"),
+    ],
+)
+def test_bad_env_kwargs_are_refused_by_name(flags, message, capsys, tmp_path):
+    out = tmp_path / "run"
+    try:
+        code = main(["train", "--env", ENV, *flags, "--steps", "10", "--out", str(out)])
+    except SystemExit as exit_:  # argparse's own type errors
+        code = exit_.code
+    assert code == 2 and message in capsys.readouterr().err

@@ -6,6 +6,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
+from bipedal_mj.domain import EVERY_KNOB
 from bipedal_mj.vector import PlanarBipedVectorEnv
 
 SAME_STEP = {"autoreset_mode": gym.vector.AutoresetMode.SAME_STEP}
@@ -40,9 +41,15 @@ def assert_same_info(a: dict, b: dict) -> None:
             assert np.array_equal(a[key], b[key]), key
 
 
+RANDOMIZED = EVERY_KNOB  # every knob of bipedal_mj.domain on
+
+
 @pytest.mark.parametrize(
-    "landing", [{}, {"toi_landing": True}, {"toi_landing": True, "start": "reset"}]
-)
+    "landing",
+    [{}, {"toi_landing": True}, {"toi_landing": True, "start": "reset"}, RANDOMIZED,
+     {"toi_landing": True} | RANDOMIZED],
+    ids=["v1", "v2", "v2-reset-start", "v1-randomized", "v2-randomized"],
+)  # fmt: skip
 def test_steps_exactly_as_n_single_envs_through_resets_and_truncations(landing):
     n, limit = 6, 60  # a short time limit so that truncations happen too
     ours = native(n, max_episode_steps=limit, **landing)
