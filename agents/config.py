@@ -6,6 +6,7 @@ and into every checkpoint, so a run can always be reproduced or resumed from its
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import json
 import math
@@ -13,6 +14,7 @@ from dataclasses import dataclass, field, fields
 from typing import Any
 
 from agents.errors import UsageError
+from bipedal_mj.domain import STUDY_RANGES
 
 ALGOS = ("ppo", "ppo-icm")
 ICM_VARIANTS = ("forward", "pathak")
@@ -254,6 +256,12 @@ PRESETS: dict[str, Config] = {
         total_steps=6_000_000,
     ),
 }
+# The solve preset on walkers randomized per episode (every knob of ``bipedal_mj.domain`` at its
+# study ranges): does a walker trained so cross to Box2D and to perturbed walkers better than a
+# plain one? (docs/randomization.md)
+PRESETS["solve-randomized"] = dataclasses.replace(
+    PRESETS["solve"], env_kwargs={k: list(v) for k, v in STUDY_RANGES.items()}
+)
 # The shipped ``ppo-icm`` walker's settings: the solve preset with Pathak et al.'s curiosity
 # module (encoder, inverse and forward model) at eta 0.001 (sweeps/icm_eta.yaml: at the study's
 # eta 0.1 the bonus on standardized observations is 30-60 % of the env reward per step). Chosen
@@ -300,7 +308,7 @@ def get_preset(name: str) -> Config:
     """A fresh copy of the named preset; UsageError for an unknown or renamed name."""
     check_preset(name)
     try:
-        return dataclasses.replace(PRESETS[name])
+        return copy.deepcopy(PRESETS[name])  # its env_kwargs too: a dict, which replace() shares
     except KeyError:
         raise UsageError(
             f"unknown preset {name!r}; choose one of {', '.join(sorted(PRESETS))}"

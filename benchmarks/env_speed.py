@@ -20,7 +20,7 @@ The last lines are the ratios: single env against Box2D's (target >= 1.5) and ag
 floor (target <= 1.5); the native vector env against envpool at the same N and threads
 (target >= 1.4), its floor alone against envpool, against Box2D's single env, and against its
 floor (target <= 1.3); with ``--randomize``, the native vector env with every domain-randomization
-knob on (``bipedal_mj.domain.EVERY_KNOB``) against it plain (target >= 0.9). With ``--rounds R``
+knob on (``bipedal_mj.domain.STUDY_RANGES``) against it plain (target >= 0.9). With ``--rounds R``
 everything is measured R times in turn and each ratio is the median of its R per-round values
 (each listed).
 """
@@ -33,7 +33,7 @@ import os
 import platform
 import statistics
 
-from bipedal_mj.domain import EVERY_KNOB
+from bipedal_mj.domain import STUDY_RANGES
 from bipedal_mj.registration import DEFAULT_ID
 from bipedal_mj.throughput import NATIVE, SAME_STEP, envpool_env, single_env, vector_env
 
@@ -93,7 +93,7 @@ def measure(args: argparse.Namespace, row: str) -> tuple[dict, dict, dict]:
                     f"{env} native randomized, {t} thread(s)",
                     env,
                     NATIVE,
-                    {"nthread": t} | EVERY_KNOB,
+                    {"nthread": t} | STUDY_RANGES,
                 )
                 for t in (1, 2)
             ]

@@ -67,8 +67,10 @@ KNOBS = (
     Knob("terrain_roughness", 1, 0.0, math.inf, low_open=False),
 )
 RANGE_KEYWORDS = tuple(f"{knob.name}_range" for knob in KNOBS)
-# Every knob on, over wide ranges: what the tests and the speed benchmark randomize.
-EVERY_KNOB = {
+# Every knob on: the ranges of the randomization study (the ``solve-randomized`` preset of
+# ``agents``, docs/randomization.md), set before any run (no other set was tried); the tests and
+# the speed benchmark randomize with them too.
+STUDY_RANGES = {
     "body_mass_scale_range": (0.8, 1.2),
     "friction_scale_range": (0.7, 1.3),
     "motor_torque_scale_range": (0.8, 1.1),

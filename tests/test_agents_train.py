@@ -422,3 +422,13 @@ def test_bad_env_kwargs_are_refused_by_name(flags, message, capsys, tmp_path):
     except SystemExit as exit_:  # argparse's own type errors
         code = exit_.code
     assert code == 2 and message in capsys.readouterr().err
+
+
+def test_the_randomized_preset_is_the_solve_preset_on_the_study_ranges():
+    from bipedal_mj.domain import STUDY_RANGES
+
+    randomized, solve = get_preset("solve-randomized").validate(), get_preset("solve")
+    assert randomized.replace(env_kwargs={}) == solve
+    assert {k: tuple(v) for k, v in randomized.env_kwargs.items()} == STUDY_RANGES
+    randomized.env_kwargs.clear()  # a preset's copy is the caller's own
+    assert get_preset("solve-randomized").env_kwargs

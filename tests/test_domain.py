@@ -2,6 +2,7 @@
 draws replay from the seed, and with every knob off the env is today's."""
 
 import copy
+import json
 import pickle
 
 import gymnasium as gym
@@ -10,11 +11,12 @@ import numpy as np
 import pytest
 
 from bipedal_mj import landing
-from bipedal_mj.domain import BODIES, EVERY_KNOB, JOINTS, KNOB_FIELDS, RANGE_KEYWORDS
+from bipedal_mj.domain import BODIES, JOINTS, KNOB_FIELDS, RANGE_KEYWORDS, STUDY_RANGES
 from bipedal_mj.start_state import load_start_state
 from bipedal_mj.terrain import generate_terrain
+from tests.conftest import requires_box2d
 
-ALL_ON = EVERY_KNOB
+ALL_ON = STUDY_RANGES
 assert set(ALL_ON) == set(RANGE_KEYWORDS)
 
 
@@ -210,3 +212,25 @@ def test_body_masses_take_a_range_per_body():
     assert np.array_equal(info["body_mass_scale"], [1.4, 1, 1, 1, 1])
     with pytest.raises(ValueError, match="body_mass_scale_range must be .* 5 such pairs"):
         gym.make("PlanarBiped-v1", body_mass_scale_range=((1.0, 1.2),) * 4)
+
+
+@requires_box2d
+def test_the_randomization_study_tables_its_walkers_and_resumes(tmp_path, monkeypatch, capsys):
+    import sys
+
+    from comparison.studies import randomization
+
+    argv = ["randomization", "--plain", "ppo", "--randomized", "ppo-icm", "--episodes", "2"]
+    monkeypatch.setattr(sys, "argv", [*argv, "--out", str(tmp_path)])
+    randomization.main()
+    out = capsys.readouterr().out
+    assert "| ppo | plain |" in out and "| ppo-icm | randomized |" in out
+    assert "randomized walkers keep >= 97% on Box2D" in out and "- weaker motors:" in out
+    files = sorted(tmp_path.glob("*.eval.json"))
+    assert len(files) == 2 * len(randomization.ENVS)
+    slippery = json.loads((tmp_path / "ppo-on-slippery-ground.eval.json").read_text())
+    assert slippery["env_kwargs"] == {"friction_scale_range": [0.5, 0.5]}
+    stamps = [f.stat().st_mtime_ns for f in files]
+    randomization.main()  # a second run reads them back
+    assert [f.stat().st_mtime_ns for f in files] == stamps
+    assert capsys.readouterr().out == out

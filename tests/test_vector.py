@@ -6,7 +6,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from bipedal_mj.domain import EVERY_KNOB
+from bipedal_mj.domain import STUDY_RANGES
 from bipedal_mj.vector import PlanarBipedVectorEnv
 
 SAME_STEP = {"autoreset_mode": gym.vector.AutoresetMode.SAME_STEP}
@@ -41,7 +41,7 @@ def assert_same_info(a: dict, b: dict) -> None:
             assert np.array_equal(a[key], b[key]), key
 
 
-RANDOMIZED = EVERY_KNOB  # every knob of bipedal_mj.domain on
+RANDOMIZED = STUDY_RANGES  # every knob of bipedal_mj.domain on
 
 
 @pytest.mark.parametrize(
