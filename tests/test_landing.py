@@ -159,3 +159,14 @@ def test_reset_start_gives_box2ds_reset_observation():
         box2d = gym.make("BipedalWalker-v3").reset(seed=seed)[0]
         ours = gym.make(DEFAULT_ID, toi_landing=True, start="reset").reset(seed=seed)[0]
         np.testing.assert_allclose(ours[:14], box2d[:14], atol=1e-4)
+
+
+def test_box2ds_reset_returns_with_the_hips_shut_and_the_knees_apart():
+    # Why v2's start opens the knees alone: Box2D spawns the hips 0.53 apart, but its reset's
+    # own first step (60 position iterations) has shut them by the time reset() returns.
+    pytest.importorskip("Box2D")
+    env = gym.make("BipedalWalker-v3").unwrapped
+    env.reset(seed=1000)
+    gaps = [np.linalg.norm(np.subtract(j.anchorA, j.anchorB)) for j in env.joints]
+    hips, knees = gaps[0::2], gaps[1::2]
+    assert max(hips) < 0.002 and min(knees) > 0.15
