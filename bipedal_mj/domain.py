@@ -19,10 +19,10 @@ per step. Its reset ``info`` carries them under the knob's name.
 | ``push`` | scalar | the hull's initial push, instead of Box2D's uniform [-5, 5] draw |
 | ``terrain_roughness`` | scalar | the grass's bumpiness (1: Box2D's, 0: flat) |
 
-Masses change the dynamics MuJoCo computes at every step; the model's constants computed at
-compile time from the nominal masses (``body_invweight0``, which scales the constraints'
-regularisation) stay those of the nominal walker. Beyond Box2D's +-5 the push's start state is
-extrapolated along the tabulated one's linear trend (``bipedal_mj.start_state``).
+A drawn mass comes with the constants MuJoCo derives from the masses when it compiles (the
+subtree masses, and the inverse weights that scale the constraints' regularisation), recomputed
+by ``mj_setConst``. Beyond Box2D's +-5 the push's start state is extrapolated along the
+tabulated one's linear trend (``bipedal_mj.start_state``): a state Box2D was never seen in.
 """
 
 from __future__ import annotations
