@@ -116,6 +116,9 @@ class EvalResult:
     lengths: list[int]
     fallen: list[bool]
     env_kwargs: dict[str, Any] = field(default_factory=dict)  # the env's, beyond its id's
+    # Each reward term's sum per episode, where the env's info reports the terms (``reward_*``,
+    # as PlanarBiped's and Gymnasium's MuJoCo envs do; Box2D's does not): what a return is made of.
+    reward_terms: dict[str, list[float]] = field(default_factory=dict)
 
     @property
     def first_window_mean(self) -> float:
@@ -146,6 +149,7 @@ class EvalResult:
             "first_100_mean": self.first_window_mean,
             "best_100_mean": self.best_window_mean,
             "solved": bool(len(r) >= SOLVED_WINDOW and self.first_window_mean >= SOLVED_SCORE),
+            "reward_terms_mean": {k: float(np.mean(v)) for k, v in self.reward_terms.items()},
         }
 
 
@@ -173,28 +177,48 @@ def run_episodes(
         ep_len = np.zeros(num_envs, np.int64)
         k = np.zeros(num_envs, np.int64)  # episodes finished per slot
         done_count = 0
+        names: list[str] | None = None  # the reward terms the env reports
         while done_count < episodes:
             obs, reward, term, trunc, info = envs.step(policy(obs))
+            done = np.logical_or(term, trunc)
+            if names is None:
+                names = sorted(key for key in info if key.startswith("reward_"))
+                ep_terms, terms = np.zeros((num_envs, len(names))), np.zeros((episodes, len(names)))
+            ep_terms += step_terms(info, names, done)
             ep_ret += reward
             ep_len += 1
-            for i in np.flatnonzero(np.logical_or(term, trunc)):
+            for i in np.flatnonzero(done):
                 g = i + k[i] * num_envs
                 if g < episodes:
                     returns[g], lengths[g] = ep_ret[i], ep_len[i]
                     fallen[g] = fell(info, int(i), float(reward[i]), bool(term[i]))
+                    terms[g] = ep_terms[i]
                     done_count += 1
                 k[i] += 1
-                ep_ret[i], ep_len[i] = 0.0, 0
+                ep_ret[i], ep_len[i], ep_terms[i] = 0.0, 0, 0.0
     finally:
         envs.close()
     return EvalResult(
         env_id, policy.deterministic, seed, returns.tolist(), lengths.tolist(), fallen.tolist(),
-        dict(env_kwargs or {}),
+        dict(env_kwargs or {}), {name: terms[:, j].tolist() for j, name in enumerate(names)},
     )  # fmt: skip
 
 
 def _keywords(env_kwargs: dict[str, Any]) -> str:
     return "".join(f" {key}={value}" for key, value in env_kwargs.items())
+
+
+def step_terms(info: dict[str, Any], names: list[str], done: np.ndarray) -> np.ndarray:
+    """(num_envs, len(names)): this step's reward terms; a finished episode's from its
+    ``final_info`` (SAME_STEP autoreset puts the new episode's reset info in ``info``)."""
+    out = np.column_stack([np.asarray(info[n], np.float64) for n in names]) if names else None
+    if out is None:
+        return np.zeros((len(done), 0))
+    final = info.get("final_info", {})
+    for j, name in enumerate(names):
+        if done.any() and name in final:
+            out[done, j] = np.asarray(final[name], np.float64)[done]
+    return out
 
 
 def format_table(result: EvalResult, source: str = "") -> str:
@@ -210,6 +234,11 @@ def format_table(result: EvalResult, source: str = "") -> str:
         f"| {s['episodes']} | {s['max']:.1f} | {s['average']:.1f} | {s['min']:.1f} | "
         f"{s['std']:.1f} | {s['passing_rate']:.3f} | {'yes' if s['solved'] else 'no'} |",
         "",
+    ]
+    if s["reward_terms_mean"]:
+        parts = [f"{k.removeprefix('reward_')} {v:.1f}" for k, v in s["reward_terms_mean"].items()]
+        lines.append(f"the average episode's reward terms: {', '.join(parts)}")
+    lines += [
         f"solved = average of the first {SOLVED_WINDOW} episodes >= {SOLVED_SCORE:.0f} "
         f"(it is {s['first_100_mean']:.1f}); best {SOLVED_WINDOW}-episode window "
         f"{s['best_100_mean']:.1f}; overall average {s['average']:.1f}; passing = did not fall",

@@ -432,3 +432,13 @@ def test_the_randomized_preset_is_the_solve_preset_on_the_study_ranges():
     assert {k: tuple(v) for k, v in randomized.env_kwargs.items()} == STUDY_RANGES
     randomized.env_kwargs.clear()  # a preset's copy is the caller's own
     assert get_preset("solve-randomized").env_kwargs
+
+
+def test_evaluation_splits_each_return_into_its_reward_terms():
+    from agents.evaluate import evaluate
+
+    result = evaluate("ppo", 6, num_envs=4)  # episodes end on several steps, through autoresets
+    terms = result.reward_terms
+    assert set(terms) == {"reward_forward", "reward_angle", "reward_ctrl", "reward_fall"}
+    np.testing.assert_allclose(sum(np.array(v) for v in terms.values()), result.returns)
+    assert result.summary()["reward_terms_mean"]["reward_forward"] > 300
