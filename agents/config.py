@@ -28,10 +28,9 @@ POSITIVE_INT_FIELDS = (
     "batch_size",
     "minibatch_size",
     "update_epochs",
-    "torch_threads",
-    "env_threads",
     "icm_feature_dim",
 )
+THREAD_FIELDS = ("torch_threads", "env_threads")  # 0: picked from the machine (agents.threads)
 
 
 @dataclass
@@ -67,13 +66,15 @@ class Config:
     """Seeds network init, action noise, minibatch order and every episode's env seed."""
     num_envs: int = 16
     """Environments stepped together (Gymnasium vector API); inference is batched over them."""
-    torch_threads: int = 1
-    """``torch.set_num_threads`` for the run.  1 is fastest for these small networks (the env
-    step, not the matmuls, dominates) and leaves the other core free."""
-    env_threads: int = 1
+    torch_threads: int = 0
+    """``torch.set_num_threads`` for the run; 0 = picked (``agents.threads``: one, as these
+    small networks run fastest on one thread, measured by ``benchmarks/train_threads.py``)."""
+    env_threads: int = 0
     """Threads that step an env's native batched vector env (PlanarBiped-v1's), 1 = the
-    training process's own. More pays only with many envs and free cores: 2 on a 2-core box
-    running one training, 1 for sweeps that run a trial per core."""
+    training process's own; 0 = every core the run may use (``OMP_NUM_THREADS`` where set, as
+    Ray sets it for a trial, else the CPU affinity), at most one per env; give 1 to leave the
+    other cores to other runs on the box. The run's first line says what it picked. Results do not depend on it (the batch is bit-identical at
+    any thread count)."""
     checkpoint_every: float = 60.0
     """Seconds of training between periodic checkpoints (taken at the next update boundary);
     a checkpoint is also written at the end.  0 = after every update."""
@@ -170,6 +171,10 @@ class Config:
             value = getattr(self, name)
             if not isinstance(value, int) or value <= 0:
                 raise UsageError(f"{name} must be a positive integer, got {value!r}")
+        for name in THREAD_FIELDS:
+            value = getattr(self, name)
+            if not isinstance(value, int) or isinstance(value, bool) or value < 0:
+                raise UsageError(f"{name} must be an integer >= 0 (0: picked), got {value!r}")
         if self.batch_size % self.num_envs:
             raise UsageError(
                 f"batch_size ({self.batch_size}) must be a multiple of num_envs ({self.num_envs})"

@@ -40,6 +40,7 @@ from agents.gae import compute_gae
 from agents.ppo import explained_variance, ppo_update
 from agents.rollout import RolloutBuffer, RolloutCollector
 from agents.run_log import EPISODE_FIELDS, UPDATE_FIELDS, RunLog
+from agents.threads import pick_threads
 from agents.vecenv import (
     check_spaces,
     get_env_state,
@@ -94,12 +95,14 @@ class Run:
     def __init__(self, cfg: Config, run_dir: str | Path, log: Callable[[str], None] = print):
         self.cfg, self.run_dir, self._say = cfg.validate(), Path(run_dir), log
         (self.run_dir / "config.json").write_text(json.dumps(cfg.to_dict(), indent=2) + "\n")
-        torch.set_num_threads(cfg.torch_threads)  # on purpose: see Config.torch_threads
+        env_threads, torch_threads, picked = pick_threads(
+            cfg.env_threads, cfg.torch_threads, cfg.num_envs
+        )
+        log(picked)
+        torch.set_num_threads(torch_threads)  # on purpose: see Config.torch_threads
         self.rng = Randomness(cfg.seed)
         self._log: RunLog | None = None
-        self.envs = make_vector_env(
-            cfg.env_id, cfg.num_envs, cfg.seed, cfg.env_threads, cfg.env_kwargs
-        )
+        self.envs = make_vector_env(cfg.env_id, cfg.num_envs, cfg.seed, env_threads, cfg.env_kwargs)
         try:
             self._build()
         except Exception:

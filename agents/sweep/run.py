@@ -37,7 +37,6 @@ last 100 episodes), with env steps (``global_step``) as the time axis.
 from __future__ import annotations
 
 import json
-import os
 import re
 import shutil
 from collections.abc import Callable, Sequence
@@ -50,6 +49,7 @@ from agents.errors import UsageError
 from agents.sweep.spec import INSTALL_HINT, REPORTED_METRICS, Search, SweepSpec, load_spec
 from agents.sweep.summary import SweepResult, TrialRecord, format_value, run_steps, summarize
 from agents.sweep.values import coerce_field
+from agents.threads import affinity_cpus
 
 TUNE_DIR = "tune"
 RUNS_DIR = "runs"
@@ -67,14 +67,6 @@ def import_ray() -> tuple[Any, Any]:
             f"sweeps run on Ray Tune, which is not installed; {INSTALL_HINT}"
         ) from None
     return ray, tune
-
-
-def available_cpus() -> int:
-    """Cores this process may run on (its affinity mask), at least 1."""
-    try:
-        return max(len(os.sched_getaffinity(0)), 1)
-    except AttributeError:  # not on Linux
-        return max(os.cpu_count() or 1, 1)
 
 
 def trial_name(trial_id: str, params: dict[str, Any]) -> str:
@@ -216,7 +208,7 @@ def _init_ray(
                 "trials wait until nodes with enough CPUs join"
             )
         return True
-    cpus = num_cpus if num_cpus is not None else available_cpus()
+    cpus = num_cpus if num_cpus is not None else affinity_cpus()
     if cpus < spec.cpus_per_trial:
         raise UsageError(
             f"resources.cpus_per_trial is {spec.cpus_per_trial} but the local Ray has {cpus} "

@@ -346,7 +346,8 @@ def parse_spec(raw: Any, default_name: str = "sweep") -> SweepSpec:
 
     for env_id in sorted(set(spec.values_of("env_id"))):
         check_env_id(env_id)
-    threads = max(spec.values_of("torch_threads"))
+    # A trial's threads left to the machine (0) take the CPUs Ray gives it (OMP_NUM_THREADS).
+    threads = max(spec.values_of("torch_threads")) or 1
     spec.cpus_per_trial = int_value(
         res.get("cpus_per_trial", threads), "resources.cpus_per_trial", 1
     )

@@ -1,0 +1,38 @@
+"""How many threads a run steps its envs and runs torch on, where its config leaves it to the
+machine (``env_threads`` / ``torch_threads`` of 0, the presets' default)."""
+
+from __future__ import annotations
+
+import os
+
+
+def affinity_cpus() -> int:
+    """Cores this process may run on (its affinity mask), at least 1."""
+    try:
+        return max(len(os.sched_getaffinity(0)), 1)
+    except AttributeError:  # not on Linux
+        return max(os.cpu_count() or 1, 1)
+
+
+def available_cpus() -> int:
+    """Cores a run may use: ``OMP_NUM_THREADS`` where it is set (Ray sets it to a trial's
+    CPUs), else ``affinity_cpus()``."""
+    given = os.environ.get("OMP_NUM_THREADS", "")
+    if given.isdigit() and int(given) > 0:
+        return int(given)
+    return affinity_cpus()
+
+
+def pick_threads(env_threads: int, torch_threads: int, num_envs: int) -> tuple[int, int, str]:
+    """(env threads, torch threads, a line saying what was picked) for a config's values, 0
+    meaning "pick". The env steps on every core (at most one per env); torch runs on one: these
+    networks' matmuls are too small for more threads to pay for handing the work over
+    (``benchmarks/train_threads.py``)."""
+    cores = available_cpus()
+    env = env_threads or min(cores, num_envs)
+    torch = torch_threads or 1
+    picked = [
+        f"{name} threads {value}" + (" (picked)" if given == 0 else "")
+        for name, value, given in (("env", env, env_threads), ("torch", torch, torch_threads))
+    ]
+    return env, torch, f"{cores} cores: " + ", ".join(picked)
