@@ -73,8 +73,8 @@ class Config:
     """Threads that step an env's native batched vector env (PlanarBiped-v1's), 1 = the
     training process's own; 0 = every core the run may use (``OMP_NUM_THREADS`` where set, as
     Ray sets it for a trial, else the CPU affinity), at most one per env; give 1 to leave the
-    other cores to other runs on the box. The run's first line says what it picked. Results do not depend on it (the batch is bit-identical at
-    any thread count)."""
+    other cores to other runs on the box. The run's first line says what it picked. Results
+    do not depend on it (the batch is bit-identical at any thread count)."""
     checkpoint_every: float = 60.0
     """Seconds of training between periodic checkpoints (taken at the next update boundary);
     a checkpoint is also written at the end.  0 = after every update."""
