@@ -320,7 +320,9 @@ class BipedPhysics:
             b.expand(field)[:] = value
         for field, value in state["state"].items():
             b.bind(field)[:] = value
-        self._motor_speeds[:], self._motor_torques[:] = state["motors"]
+        # A snapshot from before the motors could be randomized has Box2D's.
+        nominal = (np.tile(MOTOR_SPEEDS, (self.n, 1)), np.full((self.n, 4), MOTORS_TORQUE))
+        self._motor_speeds[:], self._motor_torques[:] = state.get("motors", nominal)
         if self._domain is not None and self._domain.landing_rows is not None:
             self._domain.landing_rows[:] = state["landing_rows"]
         self._legs.set_state(state["contacts"])

@@ -145,3 +145,18 @@ def test_bad_actions_raise(bad, message):
 def test_stepping_before_reset_is_an_error():
     with pytest.raises(gym.error.ResetNeeded):
         native(2).step(np.zeros((2, 4)))
+
+
+def test_a_snapshot_from_before_the_motors_were_per_walker_still_restores():
+    envs = native(2).unwrapped
+    envs.reset(seed=3)
+    snapshot = envs.get_state()
+    del snapshot["task"]["physics"]["motors"]  # as checkpoints written before 2026-12-20 hold
+    for _ in range(5):
+        envs.step(np.zeros((2, 4)))
+    envs.set_state(snapshot)
+    fresh = native(2).unwrapped
+    fresh.reset(seed=3)
+    actions = np.random.default_rng(0).uniform(-1, 1, (20, 2, 4))
+    for a in actions:
+        assert np.array_equal(envs.step(a)[0], fresh.step(a)[0])
