@@ -67,8 +67,9 @@ class Config:
     num_envs: int = 16
     """Environments stepped together (Gymnasium vector API); inference is batched over them."""
     torch_threads: int = 0
-    """``torch.set_num_threads`` for the run; 0 = picked (``agents.threads``: one, as these
-    small networks run fastest on one thread, measured by ``benchmarks/train_threads.py``)."""
+    """``torch.set_num_threads`` for the run; 0 = every core the run may use (``agents.threads``,
+    measured fastest on an idle box by ``benchmarks/train_threads.py``). Give 1 where other runs
+    share the cores: torch's threads then wait on each other (4x slower, measured)."""
     env_threads: int = 0
     """Threads that step an env's native batched vector env (PlanarBiped-v1's), 1 = the
     training process's own; 0 = every core the run may use (``OMP_NUM_THREADS`` where set, as

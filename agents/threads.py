@@ -25,12 +25,14 @@ def available_cpus() -> int:
 
 def pick_threads(env_threads: int, torch_threads: int, num_envs: int) -> tuple[int, int, str]:
     """(env threads, torch threads, a line saying what was picked) for a config's values, 0
-    meaning "pick". The env steps on every core (at most one per env); torch runs on one: these
-    networks' matmuls are too small for more threads to pay for handing the work over
-    (``benchmarks/train_threads.py``)."""
+    meaning "pick": every core for both, the env's stepping (at most one thread per env) and
+    torch's updates, which take turns. On an idle 2-core box that is the fastest pair
+    (``benchmarks/train_threads.py``: 4595 env steps/s against 4153 with one torch thread); on
+    a box other runs share, torch's threads wait on each other, so give ``--torch-threads 1``
+    there."""
     cores = available_cpus()
     env = env_threads or min(cores, num_envs)
-    torch = torch_threads or 1
+    torch = torch_threads or cores
     picked = [
         f"{name} threads {value}" + (" (picked)" if given == 0 else "")
         for name, value, given in (("env", env, env_threads), ("torch", torch, torch_threads))

@@ -449,11 +449,12 @@ def test_a_preset_picks_its_threads_from_the_machine_and_says_so(monkeypatch, tm
     from agents.train import Run
 
     monkeypatch.setenv("OMP_NUM_THREADS", "3")  # as Ray sets it for a trial of 3 CPUs
-    assert pick_threads(0, 0, num_envs=32)[:2] == (3, 1)
-    assert pick_threads(0, 0, num_envs=2)[:2] == (2, 1)  # never more threads than envs
+    assert pick_threads(0, 0, num_envs=32)[:2] == (3, 3)
+    assert pick_threads(0, 0, num_envs=2)[:2] == (2, 3)  # never more env threads than envs
     assert pick_threads(1, 2, num_envs=32)[:2] == (1, 2)  # given numbers are kept
     said = []
     with Run(_cfg(env_threads=0, torch_threads=0), tmp_path, log=said.append) as run:
-        assert run.envs.unwrapped.physics.nthread == 3 and torch.get_num_threads() == 1
-    assert said[0] == "3 cores: env threads 3 (picked), torch threads 1 (picked)"
+        assert run.envs.unwrapped.physics.nthread == 3 and torch.get_num_threads() == 3
+    torch.set_num_threads(1)  # as the other tests run
+    assert said[0] == "3 cores: env threads 3 (picked), torch threads 3 (picked)"
     assert json.loads((tmp_path / "config.json").read_text())["env_threads"] == 0
