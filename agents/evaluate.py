@@ -211,9 +211,11 @@ def _keywords(env_kwargs: dict[str, Any]) -> str:
 def step_terms(info: dict[str, Any], names: list[str], done: np.ndarray) -> np.ndarray:
     """(num_envs, len(names)): this step's reward terms; a finished episode's from its
     ``final_info`` (SAME_STEP autoreset puts the new episode's reset info in ``info``)."""
-    out = np.column_stack([np.asarray(info[n], np.float64) for n in names]) if names else None
-    if out is None:
+    if not names:
         return np.zeros((len(done), 0))
+    # A SyncVectorEnv whose envs all ended at once reports only their resets' info.
+    zeros = np.zeros(len(done))
+    out = np.column_stack([np.asarray(info.get(n, zeros), np.float64) for n in names])
     final = info.get("final_info", {})
     for j, name in enumerate(names):
         if done.any() and name in final:

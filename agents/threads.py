@@ -3,15 +3,27 @@ machine (``env_threads`` / ``torch_threads`` of 0, the presets' default)."""
 
 from __future__ import annotations
 
+import math
 import os
+from pathlib import Path
+
+CGROUP_CPU_MAX = Path("/sys/fs/cgroup/cpu.max")  # cgroup v2: "<quota> <period>" or "max ..."
 
 
 def affinity_cpus() -> int:
-    """Cores this process may run on (its affinity mask), at least 1."""
+    """Cores this process may run on: its affinity mask, capped by its cgroup's CPU quota (a
+    container given 2 CPUs on a 64-core host sees 64 in the mask); at least 1."""
     try:
-        return max(len(os.sched_getaffinity(0)), 1)
+        cores = len(os.sched_getaffinity(0))
     except AttributeError:  # not on Linux
-        return max(os.cpu_count() or 1, 1)
+        cores = os.cpu_count() or 1
+    try:
+        quota, period = CGROUP_CPU_MAX.read_text().split()[:2]
+        if quota != "max":
+            cores = min(cores, math.ceil(int(quota) / int(period)))
+    except (OSError, ValueError):  # no cgroup v2 quota here
+        pass
+    return max(cores, 1)
 
 
 def available_cpus() -> int:

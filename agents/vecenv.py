@@ -142,8 +142,8 @@ def make_vector_env(
     An env registered with its own batched vector env (PlanarBiped-v1's steps every copy from
     C, on ``env_threads`` threads) gets that one, which seeds episodes and snapshots itself
     exactly; any other a SyncVectorEnv of ``EpisodeSeeding``-wrapped copies. The first
-    ``reset()`` uses ``seed``. ``env_kwargs`` go to every copy; a UsageError says which the env
-    refused.
+    ``reset()`` uses ``seed``. ``env_kwargs`` go to every copy; where the env cannot be made
+    with them, a UsageError gives its reason.
     """
     spec = check_env_id(env_id)
     try:
@@ -151,7 +151,7 @@ def make_vector_env(
     except (TypeError, ValueError) as err:
         if not env_kwargs:
             raise
-        raise UsageError(f"{env_id} refused env_kwargs {env_kwargs!r}: {err}") from None
+        raise UsageError(f"cannot make {env_id} with env_kwargs {env_kwargs!r}: {err}") from None
 
 
 def _make_vector_env(

@@ -2,9 +2,11 @@
 
 Every knob is a keyword of ``gymnasium.make`` / ``gymnasium.make_vec``, ``<knob>_range`` =
 ``(low, high)`` (``body_mass_scale_range`` also one pair per body, so that a test can make the hull
-alone heavier), off (None) by default. An episode with any knob on draws, from its own seeded
-generator and before Box2D's draws of the course and push, one value per knob on, uniformly in
-its range (``body_mass_scale``: one per body). The draws are written into that copy's model
+alone heavier), off (None) by default. An episode with any knob on draws one value per knob on,
+uniformly in its range (``body_mass_scale``: one per body), from a generator seeded by its own
+generator's state (``domain_rng``), so its course and push are the plain env's for the same
+seed (a ``push_range`` replaces the push, a ``terrain_roughness_range`` scales the course's
+slopes). The draws are written into that copy's model
 fields at its reset: the batch's per-simulation fields, so nothing is rebuilt and no Python runs
 per step. Its reset ``info`` carries them under the knob's name.
 
@@ -119,6 +121,17 @@ def _check_pair(knob: Knob, keyword: str, value: Any) -> tuple[float, float]:
     if below or high > knob.high:
         raise ValueError(f"{keyword} must lie within {allowed}, got {value!r}")
     return low, high
+
+
+def domain_rng(rng: np.random.Generator) -> np.random.Generator:
+    """The generator an episode draws its domain values from: seeded by ``rng``'s state (a
+    PCG64's, as Gymnasium's ``np_random``), which it leaves as it is, so the episode's course
+    and push are what the plain env draws for the same seed, and the same state (a seed, a
+    restored snapshot) gives the same values."""
+    state = rng.bit_generator.state
+    if state.get("bit_generator") != "PCG64":
+        raise ValueError(f"domain randomization needs a PCG64 generator, got {state!r:.80}")
+    return np.random.default_rng([state["state"]["state"], state["state"]["inc"]])
 
 
 @dataclass(frozen=True)

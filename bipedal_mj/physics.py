@@ -193,6 +193,8 @@ class BipedPhysics:
             assert self._domain is not None, "randomized values need the knobs that draw them"
             for i, values in zip(ids, domains, strict=True):
                 self._domain.write(int(i), values)
+        elif self._domain is None:  # Box2D's motors, whatever a restored snapshot had
+            self._motor_speeds[ids], self._motor_torques[ids] = MOTOR_SPEEDS, MOTORS_TORQUE
         for i, terrain, push in zip(ids, terrains, pushes, strict=True):
             self.terrains[i] = terrain
             self._ground[i].reset(ground_pieces(terrain))
@@ -324,7 +326,8 @@ class BipedPhysics:
         nominal = (np.tile(MOTOR_SPEEDS, (self.n, 1)), np.full((self.n, 4), MOTORS_TORQUE))
         self._motor_speeds[:], self._motor_torques[:] = state.get("motors", nominal)
         if self._domain is not None and self._domain.landing_rows is not None:
-            self._domain.landing_rows[:] = state["landing_rows"]
+            rows = state.get("landing_rows")  # a snapshot of a plain walker has none
+            self._domain.landing_rows[:] = self._userdata_row if rows is None else rows
         self._legs.set_state(state["contacts"])
         self._tile_pieces, self._cells = (a.copy() for a in state["tiles"])
         b.forward()

@@ -13,6 +13,7 @@ from gymnasium import spaces
 
 from bipedal_mj import kernels
 from bipedal_mj.constants import N_LIDAR, TERRAIN_END_X
+from bipedal_mj.domain import domain_rng
 from bipedal_mj.lidar import RAYS
 from bipedal_mj.observation import LAYOUT, OBS_SIZE, observe
 from bipedal_mj.options import TaskOptions
@@ -62,8 +63,9 @@ class BipedTask:
         courses, drawn, domains = [], [], []
         hardcore, roughness = self.options.hardcore, self.options.terrain_roughness
         for k, (rng, push) in enumerate(zip(rngs, pushes, strict=True)):
-            # The episode's randomized values come first, as its course needs its roughness.
-            values = {} if self._domain is None else self._domain.draw(rng)
+            # Drawn from a generator of their own (bipedal_mj.domain.domain_rng), so the course
+            # and push a seed draws next stay the plain env's.
+            values = {} if self._domain is None else self._domain.draw(domain_rng(rng))
             # Drawn even when a course is given, so the push that follows is the one this seed
             # draws: a course replayed with its seed replays its episode.
             course, box2d_push = draw_reset(

@@ -458,3 +458,11 @@ def test_a_preset_picks_its_threads_from_the_machine_and_says_so(monkeypatch, tm
     torch.set_num_threads(1)  # as the other tests run
     assert said[0] == "3 cores: env threads 3 (picked), torch threads 3 (picked)"
     assert json.loads((tmp_path / "config.json").read_text())["env_threads"] == 0
+
+
+def test_reward_terms_of_envs_that_all_ended_together_come_from_their_final_info():
+    from agents.evaluate import step_terms
+
+    done = np.array([True, True])
+    info = {"x_position": np.zeros(2), "final_info": {"reward_ctrl": np.array([-1.0, -2.0])}}
+    np.testing.assert_array_equal(step_terms(info, ["reward_ctrl"], done), [[-1.0], [-2.0]])

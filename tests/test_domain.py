@@ -51,10 +51,12 @@ def test_each_knob_changes_what_it_names_and_nothing_else(knob):
     _, info = env.reset(seed=3)
     assert np.all(info[knob] == value[0])
     terrain = env.unwrapped.terrain
-    if knob == "terrain_roughness":  # the course: the seed's, after the knob's one draw
-        rng = np.random.default_rng(3)
-        rng.uniform()
+    if knob == "terrain_roughness":  # the seed's own course, at the drawn roughness
+        rng = gym.utils.seeding.np_random(3)[0]
         assert np.array_equal(terrain.y, generate_terrain(rng, roughness=2.0).y)
+    else:  # the knobs leave the seed's course as the plain env draws it
+        plain.reset(seed=3)
+        assert np.array_equal(terrain.y, plain.unwrapped.terrain.y)
     # Everything else against the plain env on the same course (and push, but for its knob).
     fixed = {"terrain": terrain} | ({} if knob == "push" else {"push": 0.0})
     env.reset(seed=3, options=fixed)
@@ -234,3 +236,36 @@ def test_the_randomization_study_tables_its_walkers_and_resumes(tmp_path, monkey
     randomization.main()  # a second run reads them back
     assert [f.stat().st_mtime_ns for f in files] == stamps
     assert capsys.readouterr().out == out
+
+
+def test_a_knob_leaves_the_seeds_course_and_push_as_they_are():
+    plain = gym.make("PlanarBiped-v1")
+    env = gym.make(
+        "PlanarBiped-v1", friction_scale_range=(0.5, 0.5), motor_speed_scale_range=(1.0, 1.2)
+    )
+    for seed in (0, 1000):
+        assert np.array_equal(env.reset(seed=seed)[0], plain.reset(seed=seed)[0])
+        assert np.array_equal(env.unwrapped.terrain.y, plain.unwrapped.terrain.y)
+    first, _ = env.reset()
+    again, _ = plain.reset()  # and so does the next episode of the same generator
+    assert np.array_equal(first, again)
+
+
+def test_restored_snapshots_leave_no_foreign_motors_or_landing_rows():
+    def vec(env_id, **kwargs):
+        envs = gym.make_vec(env_id, num_envs=1, **kwargs).unwrapped
+        envs.reset(seed=0)
+        return envs
+
+    randomized, plain = (
+        vec("PlanarBiped-v1", motor_torque_scale_range=(0.5, 0.5)),
+        vec("PlanarBiped-v1"),
+    )
+    plain.set_state(randomized.get_state())  # the same layout: it continues that episode
+    assert np.all(plain.physics._motor_torques == 40.0)
+    plain.reset(seed=1)  # its own next episode has Box2D's motors
+    assert np.all(plain.physics._motor_torques == 80.0)
+    v2_plain, v2_pushed = vec("PlanarBiped-v2"), vec("PlanarBiped-v2", push_range=(-8.0, 8.0))
+    v2_pushed.set_state(v2_plain.get_state())  # a snapshot without landing rows
+    v2_pushed.reset(seed=2)
+    assert np.isfinite(v2_pushed.physics._userdata).all()

@@ -21,8 +21,9 @@ machine) share, since trials write their run folders there.  A cluster started w
 cluster's token in ``~/.ray/auth_token`` or ``RAY_AUTH_TOKEN``.  (Joining ``HOST:PORT`` is
 tested against a local ``ray start --head``; ``ray://`` client mode is not.)
 
-Resources: each trial reserves ``cpus_per_trial`` Ray CPUs (default: its ``torch_threads``,
-which ``train`` applies with ``torch.set_num_threads``; Ray also sets ``OMP_NUM_THREADS``),
+Resources: each trial reserves ``cpus_per_trial`` Ray CPUs (default: its ``torch_threads``, or
+1 where the threads are left to the machine, 0; Ray sets ``OMP_NUM_THREADS`` to them, which a
+trial's picked threads follow, ``agents.threads``),
 so Ray never runs more trials at once than the CPUs allow; ``max_concurrent`` caps further.
 
 Resume: running the same spec with the same ``OUT`` again continues the sweep with

@@ -20,7 +20,8 @@ every perturbation, at no more than 1.5x the plain walkers' training steps.
         [--episodes 200] [--out DIR]
 
 Each evaluation is written to ``DIR/<walker>-on-<env>.eval.json`` as it finishes (``agents
-evaluate --json``'s format) and read back instead of rerun, so a killed study resumes.
+evaluate --json``'s format) and read back instead of rerun, so a killed study resumes; within
+``DIR`` a walker is known by its folder's (or file's) name, so give two walkers two names.
 """
 
 from __future__ import annotations
@@ -58,7 +59,8 @@ def evaluation(walker: str, env: tuple[str, str, dict], episodes: int, out: Path
     path = out / f"{walker_name(walker)}-on-{short}.eval.json"
     if path.exists():
         saved = json.loads(path.read_text())
-        if saved["episodes"] == episodes and saved.get("env_kwargs", {}) == env_kwargs:
+        same = (saved["env_id"], saved["episodes"]) == (env_id, episodes)
+        if same and saved.get("env_kwargs", {}) == env_kwargs:
             return saved
     from agents.evaluate import evaluate
 
