@@ -69,6 +69,7 @@ KNOBS = (
     Knob("terrain_roughness", 1, 0.0, math.inf, low_open=False),
 )
 RANGE_KEYWORDS = tuple(f"{knob.name}_range" for knob in KNOBS)
+_SIZES = {knob.name: knob.size for knob in KNOBS}
 # Every knob on: the ranges of the randomization study (the ``solve-randomized`` preset of
 # ``agents``, docs/randomization.md), set before any run (no other set was tried); the tests and
 # the speed benchmark randomize with them too.
@@ -142,12 +143,10 @@ class DomainRanges:
 
     @classmethod
     def from_keywords(cls, keywords: dict[str, Any]) -> DomainRanges | None:
-        """The ranges among ``keywords`` (``<knob>_range`` -> value), None if every knob is off."""
-        on = []
-        for knob in KNOBS:
-            checked = check_range(knob, keywords.get(f"{knob.name}_range"))
-            if checked is not None:
-                on.append((knob.name, checked))
+        """The ranges among ``keywords`` (``<knob>_range`` -> a ``check_range``-checked value),
+        None if every knob is off."""
+        on = [(k.name, keywords[f"{k.name}_range"]) for k in KNOBS]
+        on = [(name, bounds) for name, bounds in on if bounds is not None]
         return cls(tuple(on)) if on else None
 
     def __contains__(self, name: str) -> bool:
@@ -155,10 +154,9 @@ class DomainRanges:
 
     def draw(self, rng: np.random.Generator) -> dict[str, np.ndarray]:
         """One episode's values, in ``KNOBS`` order (so a seed always draws the same)."""
-        sizes = {knob.name: knob.size for knob in KNOBS}
         values = {}
         for name, bounds in self.ranges:
-            size = sizes[name]
+            size = _SIZES[name]
             low, high = np.broadcast_to(np.reshape(bounds, (-1, 2)), (size, 2)).T
             drawn = rng.uniform(low, high)
             values[name] = drawn if size > 1 else drawn[0]

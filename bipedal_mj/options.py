@@ -8,6 +8,7 @@ argument and what it may be, and no half-made env is left behind.
 
 from __future__ import annotations
 
+import functools
 import inspect
 import math
 import os
@@ -20,7 +21,7 @@ from typing import Any
 import numpy as np
 
 from bipedal_mj.constants import INITIAL_RANDOM
-from bipedal_mj.domain import KNOBS, DomainRanges, check_range
+from bipedal_mj.domain import KNOBS, RANGE_KEYWORDS, DomainRanges, check_range
 from bipedal_mj.reward import RewardWeights
 from bipedal_mj.terrain import Terrain, terrain_from
 from bipedal_mj.tiles import N_OBSTACLE_TILES, WINDOW_AHEAD, WINDOW_BEHIND
@@ -99,10 +100,10 @@ class TaskOptions:
                 raise TypeError(f"{owner}() got an unexpected keyword argument {name!r}")
         return cls(**keywords)
 
-    @property
+    @functools.cached_property  # made once; the fields it reads were checked when made
     def domain(self) -> DomainRanges | None:
         """The randomized knobs' ranges, None when every knob is off."""
-        return DomainRanges.from_keywords({f.name: getattr(self, f.name) for f in fields(self)})
+        return DomainRanges.from_keywords({k: getattr(self, k) for k in RANGE_KEYWORDS})
 
     @property
     def weights(self) -> RewardWeights:
