@@ -187,7 +187,7 @@ def _field_problem(payload: dict[str, Any]) -> str | None:
     problem = _networks_problem(payload, cfg)
     if problem is not None:
         return problem
-    problem = _normalizer_problem(payload["normalizer"], arch["obs_dim"])
+    problem = _normalizer_problem(payload["normalizer"], [arch["obs_dim"]])
     if problem is not None:
         return f"normalizer: {problem}"
     counters = payload["counters"]
@@ -257,20 +257,21 @@ def _networks_problem(payload: dict[str, Any], cfg: Config) -> str | None:
     return None
 
 
-def _normalizer_problem(state: Any, obs_dim: int) -> str | None:
+def _normalizer_problem(state: Any, dims: list[int]) -> str | None:
+    """What is wrong with a RunningNormalizer's state of shape ``dims``, or None."""
     if not _is_str_dict(state) or any(
         k not in state for k in ("shape", "count", "mean", "m2", "clip", "eps")
     ):
         return "not a dict of shape, count, mean, m2, clip and eps"
     shape = state["shape"]
-    if not isinstance(shape, list | tuple) or list(shape) != [obs_dim]:
-        return f"shape {shape!r} is not [{obs_dim}] (the observation size)"
+    if not isinstance(shape, list | tuple) or list(shape) != dims:
+        return f"shape {shape!r} is not {dims}"
     if not _is_int(state["count"]) or state["count"] < 0:
         return f"count {state['count']!r} is not a count"
     for key in ("mean", "m2"):
         t = state[key]
-        if not isinstance(t, torch.Tensor) or not t.is_floating_point() or t.shape != (obs_dim,):
-            return f"{key} is not a floating-point tensor of shape ({obs_dim},)"
+        if not isinstance(t, torch.Tensor) or not t.is_floating_point() or list(t.shape) != dims:
+            return f"{key} is not a floating-point tensor of shape {tuple(dims)}"
         if not torch.isfinite(t).all():
             return f"{key} holds non-finite values"
     if (state["m2"] < 0).any():
@@ -312,6 +313,13 @@ def _optional_problem(payload: dict[str, Any]) -> str | None:
         for key in ("obs_raw", "ep_return", "ep_length"):
             if not isinstance(col.get(key), torch.Tensor):
                 return f"collector {key} is not a tensor"
+    if "reward_scaler" in payload:
+        scaler = payload["reward_scaler"]
+        if not (_is_str_dict(scaler) and isinstance(scaler.get("returns"), torch.Tensor)):
+            return "reward_scaler is not a dict with the envs' returns"
+        problem = _normalizer_problem(scaler.get("stats"), [1])
+        if problem:
+            return f"reward_scaler stats: {problem}"
     if "rng" in payload and not _is_str_dict(payload["rng"]):
         return "rng is not a dict"
     if "env_state" in payload:  # a native vector env's snapshot, or one per env (vecenv)

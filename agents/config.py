@@ -133,6 +133,12 @@ class Config:
     obs_clip: float = 10.0
     """Standardized observations are clipped to [-obs_clip, obs_clip] (value not in the
     study)."""
+    normalize_rewards: bool = False
+    """Divide the rewards the learner sees by the running std of the discounted return, as
+    RL Zoo's PPO does (``agents.reward_scale``; not in the study). Training only: logged
+    returns, evaluation and scores stay the env's rewards."""
+    reward_clip: float = 10.0
+    """Scaled rewards are clipped to [-reward_clip, reward_clip] (``normalize_rewards``)."""
 
     # --- curiosity (algo = ppo-icm) ------------------------------------------------------------
     icm_variant: str = "forward"
@@ -202,7 +208,7 @@ class Config:
     def _check_numbers(self) -> None:
         """The float fields finite and in range, the layer widths positive (the command line
         and sweep specs can set any field)."""
-        for name in ("actor_lr", "critic_lr", "icm_lr", "clip_eps", "obs_clip"):
+        for name in ("actor_lr", "critic_lr", "icm_lr", "clip_eps", "obs_clip", "reward_clip"):
             _check_float(name, getattr(self, name), low=0.0, open_low=True)
         for name in ("checkpoint_every", "ent_coef", "icm_eta"):
             _check_float(name, getattr(self, name), low=0.0)

@@ -38,6 +38,7 @@ from agents.config import Config
 from agents.errors import CheckpointError, EnvStateError, UsageError
 from agents.gae import compute_gae
 from agents.ppo import explained_variance, ppo_update
+from agents.reward_scale import RewardScaler
 from agents.rollout import RolloutBuffer, RolloutCollector
 from agents.run_log import EPISODE_FIELDS, UPDATE_FIELDS, RunLog
 from agents.threads import pick_threads
@@ -119,6 +120,9 @@ class Run:
             self.envs, a.actor, a.critic, a.normalizer, self.rng.sampler
         )
         self.buffer = RolloutBuffer(cfg.num_steps, cfg.num_envs, obs_dim, act_dim)
+        self.reward_scaler = (
+            RewardScaler(cfg.num_envs, cfg.gamma, cfg.reward_clip) if cfg.normalize_rewards else None
+        )
         self.global_step = self.updates = 0
         self.recent: deque[float] = deque(maxlen=RECENT_EPISODES)
         self._clock = self._last_save = time.monotonic()
@@ -175,7 +179,7 @@ class Run:
         return float(np.mean(self.recent)) if self.recent else float("nan")
 
     def step(self) -> dict[str, Any]:
-        """One update: rollout, curiosity, advantages, PPO epochs, logs; returns its log row."""
+        """One update: rollout, reward scaling, curiosity, advantages, PPO epochs, logs; returns its log row."""
         if self.done:  # past the planned updates an annealed learning rate would turn negative
             raise RuntimeError(
                 f"the run has done its {self.cfg.num_updates} updates; resume it with a larger "
@@ -187,8 +191,11 @@ class Run:
         self.global_step += cfg.batch_size
         self.recent.extend(ep.ret for ep in episodes)
         self._log.episodes(episodes, time.monotonic() - self._clock)
-        # 2. Curiosity: intrinsic reward added to the env reward before GAE.
+        # 2. The learner's rewards: the env's, scaled if asked, plus curiosity's intrinsic
+        # reward (in its own units, after the scaling) before GAE.
         rewards, intrinsic = buf.rewards, 0.0
+        if self.reward_scaler is not None:
+            rewards = self.reward_scaler.scale(rewards, buf.terminated | buf.truncated)
         if agent.icm is not None:
             obs, actions, next_obs = buf.flat("obs"), buf.flat("actions"), buf.flat("next_obs")
             r_i = agent.icm.intrinsic_reward(obs, actions.clamp(-1.0, 1.0), next_obs)
@@ -257,6 +264,7 @@ class Run:
                 "episodes": self.collector.episodes,
             },
             "recent_returns": list(self.recent),
+            **({"reward_scaler": self.reward_scaler.state_dict()} if self.reward_scaler else {}),
         }
 
     def load_state_dict(self, payload: dict[str, Any]) -> None:
@@ -270,6 +278,8 @@ class Run:
         self.updates = int(payload["counters"]["updates"])
         self._start_step = self.global_step
         self.recent.extend(payload.get("recent_returns", []))
+        if self.reward_scaler is not None and "reward_scaler" in payload:
+            self.reward_scaler.load_state_dict(payload["reward_scaler"])
         try:
             obs = set_env_state(self.envs, payload["env_state"])
         except EnvStateError as err:

@@ -111,12 +111,14 @@ def _kill_after(updates: int):
 
 @pytest.mark.parametrize("algo", ["ppo", "ppo-icm"])
 def test_resume_equals_uninterrupted(tmp_path, algo):
-    icm = algo == "ppo-icm"  # the curiosity run also anneals its learning rates
+    # The curiosity run also anneals its learning rates; the plain one scales its rewards.
+    icm = algo == "ppo-icm"
     cfg = _cfg(
         algo=algo,
         icm_variant="pathak" if icm else "forward",
         total_steps=4096,
         anneal_lr=icm,
+        normalize_rewards=not icm,
         checkpoint_every=0.0,
     )
     train(cfg, tmp_path / "straight", progress=False)

@@ -217,6 +217,11 @@ WRONG_CONTENT = {
     "actor_opt a list": _set(("actor_opt",), []),
     "collector without tensors": _set(("collector",), {"episodes": 3}),
     "rng a list": _set(("rng",), [1]),
+    "reward_scaler a list": _set(("reward_scaler",), [1.0]),
+    "reward_scaler without returns": _set(("reward_scaler",), {"stats": {}}),
+    "reward_scaler stats of another shape": lambda p: p.update(
+        reward_scaler={"returns": torch.zeros(2, dtype=torch.float64), "stats": p["normalizer"]}
+    ),
     "env_state a string": _set(("env_state",), "state"),
     "env_state a dict without the native snapshot": _set(("env_state",), {"envs": []}),
     "icm a string on a curiosity run": lambda p: (
