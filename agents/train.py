@@ -120,9 +120,9 @@ class Run:
             self.envs, a.actor, a.critic, a.normalizer, self.rng.sampler
         )
         self.buffer = RolloutBuffer(cfg.num_steps, cfg.num_envs, obs_dim, act_dim)
-        self.reward_scaler = (
-            RewardScaler(cfg.num_envs, cfg.gamma, cfg.reward_clip) if cfg.normalize_rewards else None
-        )
+        self.reward_scaler: RewardScaler | None = None
+        if cfg.normalize_rewards:
+            self.reward_scaler = RewardScaler(cfg.num_envs, cfg.gamma, cfg.reward_clip)
         self.global_step = self.updates = 0
         self.recent: deque[float] = deque(maxlen=RECENT_EPISODES)
         self._clock = self._last_save = time.monotonic()
@@ -179,7 +179,8 @@ class Run:
         return float(np.mean(self.recent)) if self.recent else float("nan")
 
     def step(self) -> dict[str, Any]:
-        """One update: rollout, reward scaling, curiosity, advantages, PPO epochs, logs; returns its log row."""
+        """One update: rollout, reward scaling, curiosity, advantages, PPO epochs, logs; returns
+        its log row."""
         if self.done:  # past the planned updates an annealed learning rate would turn negative
             raise RuntimeError(
                 f"the run has done its {self.cfg.num_updates} updates; resume it with a larger "
