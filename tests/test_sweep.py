@@ -7,6 +7,7 @@ The Ray test is skipped (with the reason) when Ray Tune is not installed; CI ins
 import csv
 import hashlib
 import json
+import math
 import os
 import signal
 import sys
@@ -16,11 +17,19 @@ import numpy as np
 import pytest
 
 from agents.cli import main
+from agents.config import SPLIT_SEEDS
 from agents.errors import UsageError
 from agents.run_log import EPISODE_FIELDS
 from agents.sweep.run import trial_config
 from agents.sweep.spec import parse_spec
-from agents.sweep.summary import TrialRecord, cumulative_time, trial_row
+from agents.sweep.summary import (
+    VALIDATION_JSON,
+    TrialRecord,
+    cumulative_time,
+    format_value,
+    summarize,
+    trial_row,
+)
 
 SWEEPS = Path(__file__).resolve().parent.parent / "sweeps"
 RAY_REASON = 'Ray Tune is not installed (pip install -e ".[sweep]")'
@@ -83,6 +92,10 @@ def _tiny_spec(**changes):
         ({"scheduler": {"type": "asha", "grace_period": 4096}}, "must be below the trials'"),
         ({"scheduler": {"type": "median", "reduction_factor": 2}}, "unknown key"),
         ({"seeds": [0, 1]}, "unknown key 'seeds'"),
+        ({"validation": 100}, "validation: expected a mapping"),
+        ({"validation": {"episodes": 0}}, "validation.episodes: must be >= 1"),
+        ({"validation": {"rank_by": "wrost"}}, "'wrost' (did you mean 'worst'?)"),
+        ({"validation": {"seeds": 3}}, "unknown key 'seeds'"),
     ],
 )
 def test_bad_spec_gives_a_clear_error(changes, message):
@@ -186,6 +199,38 @@ def test_summary_row_best_window_and_time_to_300(tmp_path):
     assert list(cumulative_time([0.0, 5.0, 1.0, 2.0, 0.5])) == [0.0, 5.0, 6.0, 7.0, 7.5]
 
 
+def test_seeds_of_a_setting_are_ranked_by_their_worst_validation_average(tmp_path):
+    # Setting A: a better mean from one lucky seed; setting B: every seed near 300.
+    validation = {("A", 0): 330.0, ("A", 1): 250.0, ("A", 2): 335.0,
+                  ("B", 0): 299.0, ("B", 1): 301.0, ("B", 2): 303.0}  # fmt: skip
+    records = []
+    for (setting, seed), average in validation.items():
+        run = tmp_path / "runs" / f"{setting}{seed}"
+        run.mkdir(parents=True)
+        (run / VALIDATION_JSON).write_text(json.dumps({"average": average, "passing_rate": 1.0}))
+        params = {"ent_coef": 0.0 if setting == "A" else 0.01, "seed": seed}
+        records.append(TrialRecord(f"{setting}{seed}", "done", params, run, 4096))
+    run = tmp_path / "runs" / "unvalidated"
+    run.mkdir()
+    records.append(TrialRecord("C0", "stopped early", {"ent_coef": 0.1, "seed": 0}, run, 4096))
+    search = {"ent_coef": {"grid": [0.0, 0.01, 0.1]}, "seed": {"grid": [0, 1, 2]}}
+    for rank_by, first in (("worst", 0.01), ("p20", 0.01), ("mean", 0.0)):
+        spec = _tiny_spec(search=search, validation={"rank_by": rank_by})
+        result = summarize(spec, tmp_path, records, log=lambda _: None, runs_dir=tmp_path)
+        assert [g["ent_coef"] for g in result.groups][:2] == [
+            format_value(first),
+            format_value(0.01 if first == 0.0 else 0.0),
+        ], rank_by
+    a = next(g for g in result.groups if g["ent_coef"] == "0")
+    assert (a["validation_min"], a["validation_max"], a["validation_300"]) == (250.0, 335.0, "2/3")
+    assert a["validation_p20"] == pytest.approx(282.0)  # 250 + 0.4 * (330 - 250)
+    assert a["validation_mean"] == pytest.approx(305.0)
+    c = next(g for g in result.groups if g["ent_coef"] == "0.1")
+    assert math.isnan(c["validation_min"]) and c["validation_300"] == ""
+    assert result.groups[-1] is c  # a setting without validation ranks last
+    assert math.isnan(next(r for r in result.rows if r["trial"] == "C0")["validation_avg"])
+
+
 # --- a tiny sweep on a local Ray -------------------------------------------------------------
 
 
@@ -231,7 +276,8 @@ def test_tiny_sweep_on_local_ray_resumes_without_rerunning_finished_trials(
     from agents.sweep.run import run_sweep
 
     out = tmp_path / "sweep"
-    spec = _tiny_spec()  # 2 trials (seeds 0, 1), one at a time
+    # 2 trials (seeds 0, 1), one at a time, each walker then playing 3 validation episodes.
+    spec = _tiny_spec(validation={"episodes": 3})
 
     # 1. Interrupted after the first trial: one done, the other unfinished or not started.
     first = run_sweep(
@@ -270,6 +316,13 @@ def test_tiny_sweep_on_local_ray_resumes_without_rerunning_finished_trials(
         assert r["status"] == "done" and r["steps"] == "4096"
         assert int(r["episodes"]) >= 2 and np.isfinite(float(r["best_avg100"]))
         assert r["steps_to_300"] == ""  # 4096 steps do not teach the walker to walk
+        assert float(r["validation_avg"]) < 0  # ... so it falls in its validation episodes
+    for rec in second.records:
+        played = json.loads((rec.run_dir / VALIDATION_JSON).read_text())
+        assert (played["episodes"], played["seed"]) == (3, SPLIT_SEEDS["validation"])
+    with open(out / "groups.csv", newline="") as f:
+        (group,) = list(csv.DictReader(f))
+    assert group["validation_300"] == "0/2" and float(group["validation_min"]) < 0
     assert (out / "groups.csv").exists() and (out / "curves.png").stat().st_size > 10_000
     assert "| trial | status | seed |" in capsys.readouterr().out
 
@@ -283,6 +336,7 @@ def test_tiny_sweep_on_local_ray_resumes_without_rerunning_finished_trials(
                 "base": TINY_BASE,
                 "search": {"seed": {"grid": [0, 1]}},
                 "resources": {"cpus_per_trial": 1, "max_concurrent": 1},
+                "validation": {"episodes": 3},
             }
         )
     )

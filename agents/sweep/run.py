@@ -7,7 +7,8 @@ checkpoint.pt, episodes.csv, updates.csv, TensorBoard logs), so ``evaluate``, ``
     OUT/spec.json          the validated spec (a resume must use the same one)
     OUT/spec.yaml          the spec file as given
     OUT/tune/              Ray Tune's experiment (its state is what a resume restores)
-    OUT/runs/TRIAL/        one run folder per trial
+    OUT/runs/TRIAL/        one run folder per trial (with validation.json where the spec
+                           asks for validation episodes)
     OUT/summary.csv        one row per trial (see agents.sweep.summary)
     OUT/groups.csv         trials that differ only in seed, aggregated (if there are such)
     OUT/curves.png         all trials' learning curves
@@ -45,10 +46,17 @@ from pathlib import Path
 from typing import Any
 
 from agents.checkpoint import CHECKPOINT_NAME
-from agents.config import Config
+from agents.config import SPLIT_SEEDS, Config
 from agents.errors import UsageError
 from agents.sweep.spec import INSTALL_HINT, REPORTED_METRICS, Search, SweepSpec, load_spec
-from agents.sweep.summary import SweepResult, TrialRecord, format_value, run_steps, summarize
+from agents.sweep.summary import (
+    VALIDATION_JSON,
+    SweepResult,
+    TrialRecord,
+    format_value,
+    run_steps,
+    summarize,
+)
 from agents.sweep.values import coerce_field
 from agents.threads import affinity_cpus
 
@@ -87,14 +95,20 @@ def trial_config(base: dict[str, Any], params: dict[str, Any]) -> Config:
     return Config.from_dict(base).replace(**changes).validate()
 
 
-def run_trial(params: dict[str, Any], base: dict[str, Any], runs_dir: str) -> None:
+def run_trial(
+    params: dict[str, Any], base: dict[str, Any], runs_dir: str, validation_episodes: int = 0
+) -> None:
     """Tune function trainable: one ordinary training run, reporting after every update.
 
     Runs in a Ray worker.  A trial that Tune restarts (resumed sweep, crashed worker) goes
     on from its own ``checkpoint.pt``; one without a checkpoint starts again from scratch.
+    With ``validation_episodes`` the finished walker then plays that many deterministic
+    validation episodes, written to the run's ``validation.json`` (once: a restarted trial
+    that has it does not play them again).
     """
     from ray import tune
 
+    from agents.evaluate import evaluate
     from agents.train import train
 
     cfg = trial_config(base, params)
@@ -116,6 +130,10 @@ def run_trial(params: dict[str, Any], base: dict[str, Any], runs_dir: str) -> No
             tune.report(metrics)
 
     train(cfg, run_dir, resume=resume, progress=False, on_update=report)
+    if validation_episodes and not (run_dir / VALIDATION_JSON).exists():
+        partial = run_dir / f"{VALIDATION_JSON}.partial"  # a killed evaluation leaves no file
+        evaluate(run_dir, validation_episodes, seed=SPLIT_SEEDS["validation"], json_out=partial)
+        partial.replace(run_dir / VALIDATION_JSON)
     if last:
         tune.report(last)
 
@@ -271,7 +289,12 @@ def run_sweep(
         runs_dir = out_dir / RUNS_DIR
         runs_dir.mkdir(parents=True, exist_ok=True)
         trainable = tune.with_resources(
-            tune.with_parameters(run_trial, base=spec.base.to_dict(), runs_dir=str(runs_dir)),
+            tune.with_parameters(
+                run_trial,
+                base=spec.base.to_dict(),
+                runs_dir=str(runs_dir),
+                validation_episodes=spec.validation.episodes if spec.validation else 0,
+            ),
             {"cpu": spec.cpus_per_trial},
         )
         if resuming:

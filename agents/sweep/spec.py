@@ -20,6 +20,10 @@ Everything here runs before Ray is imported, so a bad spec fails with one clear
     resources:
       cpus_per_trial: 1         # Ray CPUs reserved per trial (>= torch_threads)
       max_concurrent: 2         # optional cap on trials running at once
+    validation:                 # optional: each finished trial's walker plays deterministic
+      episodes: 100             # validation episodes (never the test ones), and settings
+      rank_by: worst            # that differ only in seed are ranked by their worst seed's
+                                # average (or p20: the 20th percentile; or mean)
 
 Numbers like ``1e-4`` are read as floats (YAML 1.2), not as strings as PyYAML's YAML 1.1
 would.  ``grid`` and ``choice`` work for every field (lists for tuple fields such as
@@ -52,8 +56,12 @@ from agents.sweep.values import (
 INSTALL_HINT = 'install the sweep extra: pip install -e ".[sweep]" (Ray Tune and PyYAML)'
 SEARCH_KINDS = ("grid", "choice", "uniform", "loguniform")
 SCHEDULERS = ("asha", "median")
-TOP_LEVEL_KEYS = ("name", "base", "search", "num_samples", "search_seed", "scheduler", "resources")
+TOP_LEVEL_KEYS = (
+    "name", "base", "search", "num_samples", "search_seed", "scheduler", "resources", "validation"
+)  # fmt: skip
 RESOURCE_KEYS = ("cpus_per_trial", "max_concurrent")
+VALIDATION_KEYS = ("episodes", "rank_by")
+RANK_BY = ("worst", "p20", "mean")
 SCHEDULER_KEYS = {
     "asha": ("type", "metric", "mode", "grace_period", "reduction_factor"),
     "median": ("type", "metric", "mode", "grace_period", "min_samples_required"),
@@ -93,6 +101,16 @@ class SchedulerSpec:
     min_samples_required: int = 3
 
 
+@dataclass(frozen=True)
+class ValidationSpec:
+    """Each finished trial's walker evaluated on ``episodes`` deterministic validation
+    episodes; seeds of one setting ranked together by ``rank_by`` (one of RANK_BY) of their
+    averages: robustness over seeds, not a lucky one."""
+
+    episodes: int = 100
+    rank_by: str = "worst"
+
+
 @dataclass
 class SweepSpec:
     """A validated sweep: base config, search space, sampling, scheduler and resources."""
@@ -106,6 +124,7 @@ class SweepSpec:
     scheduler: SchedulerSpec | None = None
     cpus_per_trial: int = 1
     max_concurrent: int | None = None
+    validation: ValidationSpec | None = None
     base: Config = field(init=False)
 
     def __post_init__(self) -> None:
@@ -148,6 +167,8 @@ class SweepSpec:
                 "cpus_per_trial": self.cpus_per_trial,
                 "max_concurrent": self.max_concurrent,
             },
+            # Only where given, so the specs saved by sweeps before it existed still match.
+            **({"validation": dataclasses.asdict(self.validation)} if self.validation else {}),
         }
 
 
@@ -358,4 +379,21 @@ def parse_spec(raw: Any, default_name: str = "sweep") -> SweepSpec:
         )
     spec.max_concurrent = max_concurrent
     spec.scheduler = _parse_scheduler(raw.get("scheduler"), spec.max_total_steps)
+    spec.validation = _parse_validation(raw.get("validation"))
     return spec
+
+
+def _parse_validation(raw: Any) -> ValidationSpec | None:
+    if raw is None:
+        return None
+    if not isinstance(raw, dict):
+        raise UsageError(f"spec validation: expected a mapping, got {raw!r}")
+    check_keys(raw, VALIDATION_KEYS, "validation")
+    episodes = int_value(raw.get("episodes", 100), "validation.episodes", 1)
+    rank_by = raw.get("rank_by", "worst")
+    if rank_by not in RANK_BY:
+        raise UsageError(
+            f"spec validation.rank_by: {rank_by!r}{suggest(str(rank_by), RANK_BY)}; "
+            f"choose one of {', '.join(RANK_BY)}"
+        )
+    return ValidationSpec(episodes, rank_by)

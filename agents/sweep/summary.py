@@ -8,12 +8,19 @@ runs themselves, also across resumes.  Per trial:
   episodes if the trial has fewer than 100, as ``agents.evaluate`` does);
 * ``final_avg100``: mean return of the last 100 episodes;
 * ``steps_to_300`` / ``time_to_300_s``: env steps and training seconds (summed over resumes)
-  when a 100-episode mean first reached 300, the study's "solved" score; empty if never.
+  when a 100-episode mean first reached 300, the study's "solved" score; empty if never;
+* ``validation_avg`` / ``validation_passing``: where the spec asks for validation episodes,
+  the finished walker's deterministic average and passing rate on them (``validation.json``).
+
+Trials that differ only in seed are grouped; with validation episodes a group is ranked by
+its worst seed's validation average (or its 20th percentile, or the mean: the spec's
+``validation.rank_by``), since a preset is for every seed a user picks.
 """
 
 from __future__ import annotations
 
 import csv
+import json
 import math
 import statistics
 from collections.abc import Callable, Sequence
@@ -27,6 +34,10 @@ from agents.evaluate import SOLVED_SCORE, SOLVED_WINDOW
 from agents.plot import read_columns, smooth
 from agents.sweep.spec import SweepSpec
 
+VALIDATION_JSON = "validation.json"
+VALIDATION_COLUMNS = ("validation_avg", "validation_passing")
+# How a group of seeds is ranked (the spec's validation.rank_by) -> its column.
+RANK_COLUMNS = {"worst": "validation_min", "p20": "validation_p20", "mean": "validation_mean"}
 TRIAL_COLUMNS_BEFORE = ("trial", "status")
 TRIAL_COLUMNS_AFTER = (
     "steps",
@@ -106,6 +117,7 @@ def trial_row(rec: TrialRecord, out_dir: Path) -> dict[str, Any]:
         row["run_dir"] = str(rec.run_dir.relative_to(out_dir))
     except ValueError:
         row["run_dir"] = str(rec.run_dir)
+    row.update(validation_row(rec.run_dir))
     if eps:
         r = eps["return"]
         means, w = _window_means(r)
@@ -120,10 +132,38 @@ def trial_row(rec: TrialRecord, out_dir: Path) -> dict[str, Any]:
     return row
 
 
-def group_rows(rows: Sequence[dict[str, Any]], search_keys: Sequence[str]) -> list[dict[str, Any]]:
+def validation_row(run_dir: Path) -> dict[str, float]:
+    """The run's validation average and passing rate (NaN where it has no validation.json)."""
+    path = Path(run_dir) / VALIDATION_JSON
+    if not path.exists():
+        return dict.fromkeys(VALIDATION_COLUMNS, math.nan)
+    data = json.loads(path.read_text())
+    return {"validation_avg": data["average"], "validation_passing": data["passing_rate"]}
+
+
+def validation_stats(averages: Sequence[float]) -> dict[str, Any]:
+    """A group's validation averages: mean, worst, 20th percentile (linear, numpy's default),
+    best, and how many seeds reached 300."""
+    v = [a for a in averages if not math.isnan(a)]
+    if not v:
+        none = ("validation_mean", "validation_min", "validation_p20", "validation_max")
+        return {**dict.fromkeys(none, math.nan), "validation_300": ""}
+    return {
+        "validation_mean": statistics.fmean(v),
+        "validation_min": min(v),
+        "validation_p20": float(np.percentile(v, 20)),
+        "validation_max": max(v),
+        "validation_300": f"{sum(a >= SOLVED_SCORE for a in v)}/{len(v)}",
+    }
+
+
+def group_rows(
+    rows: Sequence[dict[str, Any]], search_keys: Sequence[str], validation: bool = False
+) -> list[dict[str, Any]]:
     """Trials that differ only in ``seed`` (or are repeats), aggregated: mean/std/min/max of
-    ``best_avg100``, how many reached 300 and their median steps to it.  Empty when every
-    group holds one trial."""
+    ``best_avg100``, how many reached 300 and their median steps to it, and with
+    ``validation`` the spread of their validation averages (``validation_stats``).  Empty when
+    every group holds one trial."""
     keys = [k for k in search_keys if k != "seed"]
     groups: dict[tuple, list[dict[str, Any]]] = {}
     for row in rows:
@@ -144,6 +184,7 @@ def group_rows(rows: Sequence[dict[str, Any]], search_keys: Sequence[str]) -> li
                 "best_avg100_max": max(best) if best else math.nan,
                 "reached_300": f"{len(reached)}/{len(members)}",
                 "median_steps_to_300": int(statistics.median(reached)) if reached else None,
+                **(validation_stats([m["validation_avg"] for m in members]) if validation else {}),
             }
         )
     return out
@@ -277,14 +318,21 @@ def summarize(
 ) -> SweepResult:
     """Write summary.csv (+ groups.csv) and curves.png for these trials; print the tables."""
     keys = list(spec.search)
-    rows = sort_rows([trial_row(r, out_dir) for r in records], "best_avg100")
+    validated = spec.validation is not None
+    rows = sort_rows(
+        [trial_row(r, out_dir) for r in records],
+        "validation_avg" if validated else "best_avg100",
+    )
     columns = [*TRIAL_COLUMNS_BEFORE, *keys, *TRIAL_COLUMNS_AFTER]
+    if validated:
+        columns += VALIDATION_COLUMNS
     summary_csv = write_csv(rows, columns, out_dir / "summary.csv")
     table = markdown_table(rows, columns)
-    groups = group_rows(rows, keys)
+    groups = group_rows(rows, keys, validation=validated)
     groups_csv = None
     if groups:
-        groups = sort_rows(groups, "best_avg100_mean")
+        rank = RANK_COLUMNS[spec.validation.rank_by] if validated else "best_avg100_mean"
+        groups = sort_rows(groups, rank)
         gcols = list(groups[0])
         groups_csv = write_csv(groups, gcols, out_dir / "groups.csv")
         table += "\n\nSame config, other seed (or repeat), aggregated:\n\n" + markdown_table(
