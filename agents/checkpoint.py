@@ -20,7 +20,8 @@ from agents.icm import make_icm
 from agents.networks import Actor, Critic
 
 FORMAT_VERSION = 1
-CHECKPOINT_NAME = "checkpoint.pt"
+CHECKPOINT_NAME = "checkpoint.pt"  # where a run resumes from: its latest state
+BEST_NAME = "best.pt"  # its best walker on validation episodes, where it validates (validation)
 REQUIRED_KEYS = (
     "format_version",
     "env_id",
@@ -43,9 +44,13 @@ def pretrained_names() -> list[str]:
 
 
 def resolve(path: str | os.PathLike) -> Path:
-    """A checkpoint file, a run directory holding ``checkpoint.pt``, or a shipped policy's name."""
+    """A checkpoint file, a run directory, or a shipped policy's name. A run directory gives
+    its walker: ``best.pt`` where the run chose one on validation episodes, else the latest
+    ``checkpoint.pt``."""
     p = Path(path)
     if p.is_dir():
+        if (p / BEST_NAME).exists():
+            return p / BEST_NAME
         p = p / CHECKPOINT_NAME
         if not p.exists():
             raise CheckpointError(f"no {CHECKPOINT_NAME} in run directory {p.parent}")
@@ -285,6 +290,14 @@ def _normalizer_problem(state: Any, dims: list[int]) -> str | None:
 
 def _optional_problem(payload: dict[str, Any]) -> str | None:
     """The fields a training run's checkpoint adds (a shipped policy may lack them)."""
+    steps = ("next_step", "best_step", "last_step")
+    validation = payload.get("validation", {**dict.fromkeys(steps, 0), "best": 0.0})
+    if not (
+        _is_str_dict(validation)
+        and all(_is_int(validation.get(k)) for k in steps)
+        and (_is_number(validation.get("best")) or validation.get("best") == -math.inf)
+    ):  # best: -inf before the first validation
+        return "validation is not a dict of next_step, best, best_step and last_step"
     returns = payload.get("recent_returns", [])
     if not isinstance(returns, list) or not all(_is_number(r) for r in returns):
         return "recent_returns is not a list of numbers"

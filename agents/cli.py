@@ -134,6 +134,7 @@ def cmd_train(args: argparse.Namespace) -> int:
 
 
 def cmd_evaluate(args: argparse.Namespace) -> int:
+    from agents.checkpoint import resolve
     from agents.evaluate import evaluate, format_table
 
     result = evaluate(
@@ -146,7 +147,9 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
         json_out=args.json,
         env_kwargs=args.env_kwargs,
     )
-    print(format_table(result, str(args.checkpoint)))
+    # A run directory: say which of its checkpoints is its walker (best.pt or checkpoint.pt).
+    source = resolve(args.checkpoint) if Path(args.checkpoint).is_dir() else args.checkpoint
+    print(format_table(result, str(source)))
     return 0
 
 

@@ -29,6 +29,7 @@ POSITIVE_INT_FIELDS = (
     "minibatch_size",
     "update_epochs",
     "icm_feature_dim",
+    "validate_episodes",
 )
 THREAD_FIELDS = ("torch_threads", "env_threads")  # 0: picked from the machine (agents.threads)
 
@@ -79,6 +80,12 @@ class Config:
     checkpoint_every: float = 60.0
     """Seconds of training between periodic checkpoints (taken at the next update boundary);
     a checkpoint is also written at the end.  0 = after every update."""
+    validate_every: int = 0
+    """Env steps between validations: the deterministic walker plays ``validate_episodes``
+    validation episodes (seed 2000) and the best one so far is kept as the run's walker,
+    ``best.pt`` (``agents.validation``); 0 = never, the walker is the last one."""
+    validate_episodes: int = 100
+    """Validation episodes per validation (``validate_every``); 100 is Gym's solved window."""
     init_from: str | None = None
     """A checkpoint (run directory, file or shipped name such as ``ppo``) whose actor, critic
     and observation statistics the run starts from instead of fresh ones: a curriculum's next
@@ -178,6 +185,9 @@ class Config:
             value = getattr(self, name)
             if not isinstance(value, int) or value <= 0:
                 raise UsageError(f"{name} must be a positive integer, got {value!r}")
+        value = self.validate_every
+        if not isinstance(value, int) or isinstance(value, bool) or value < 0:
+            raise UsageError(f"validate_every must be an integer >= 0 (0: never), got {value!r}")
         for name in THREAD_FIELDS:
             value = getattr(self, name)
             if not isinstance(value, int) or isinstance(value, bool) or value < 0:

@@ -1,4 +1,5 @@
-"""A run's logs: ``episodes.csv``, ``updates.csv`` and TensorBoard scalars in the run folder."""
+"""A run's logs: ``episodes.csv``, ``updates.csv``, ``validation.csv`` (where it validates) and
+TensorBoard scalars in the run folder."""
 
 from __future__ import annotations
 
@@ -38,6 +39,7 @@ UPDATE_FIELDS = [
     "icm_forward_loss",
     "icm_inverse_loss",
 ]
+VALIDATION_FIELDS = ["update", "global_step", "time_s", "average", "passing_rate", "best"]
 _LOSSES = ("policy_loss", "value_loss", "entropy", "approx_kl", "clip_fraction")
 
 
@@ -78,9 +80,12 @@ class RunLog:
             episodes, updates, purge_step = resumed_at
             _truncate_csv(run_dir / "episodes.csv", "episode", episodes)
             _truncate_csv(run_dir / "updates.csv", "update", updates)
+            _truncate_csv(run_dir / "validation.csv", "update", updates)
         self._writer = SummaryWriter(str(run_dir), purge_step=purge_step)
         self._ep_file, self._ep_csv = _open_csv(run_dir / "episodes.csv", EPISODE_FIELDS)
         self._up_file, self._up_csv = _open_csv(run_dir / "updates.csv", UPDATE_FIELDS)
+        self._run_dir = run_dir
+        self._val: tuple[Any, csv.DictWriter] | None = None  # opened at the first validation
 
     def episodes(self, episodes: Iterable[Episode], elapsed: float) -> None:
         for ep in episodes:
@@ -117,6 +122,16 @@ class RunLog:
                     add(f"icm/{name[4:]}", row[name], step)
         add("charts/steps_per_second", row["steps_per_second"], step)
 
+    def validation(self, row: dict[str, Any]) -> None:
+        """One validation's ``validation.csv`` row (``agents.validation``), and its scalar."""
+        if self._val is None:
+            self._val = _open_csv(self._run_dir / "validation.csv", VALIDATION_FIELDS)
+        self._val[1].writerow(
+            {k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in row.items()}
+        )
+        self._val[0].flush()
+        self._writer.add_scalar("charts/validation_average", row["average"], row["global_step"])
+
     def flush(self, tensorboard: bool = False) -> None:
         self._ep_file.flush()
         self._up_file.flush()
@@ -126,4 +141,6 @@ class RunLog:
     def close(self) -> None:
         self._ep_file.close()
         self._up_file.close()
+        if self._val is not None:
+            self._val[0].close()
         self._writer.close()

@@ -33,7 +33,13 @@ import torch
 from tqdm import tqdm
 
 from agents.agent import Agent, architecture
-from agents.checkpoint import CHECKPOINT_NAME, FORMAT_VERSION, load_checkpoint, save_checkpoint
+from agents.checkpoint import (
+    BEST_NAME,
+    CHECKPOINT_NAME,
+    FORMAT_VERSION,
+    load_checkpoint,
+    save_checkpoint,
+)
 from agents.config import Config
 from agents.errors import CheckpointError, EnvStateError, UsageError
 from agents.gae import compute_gae
@@ -42,6 +48,7 @@ from agents.reward_scale import RewardScaler
 from agents.rollout import RolloutBuffer, RolloutCollector
 from agents.run_log import EPISODE_FIELDS, UPDATE_FIELDS, RunLog
 from agents.threads import pick_threads
+from agents.validation import Validation
 from agents.vecenv import (
     check_spaces,
     get_env_state,
@@ -123,6 +130,7 @@ class Run:
         self.reward_scaler: RewardScaler | None = None
         if cfg.normalize_rewards:
             self.reward_scaler = RewardScaler(cfg.num_envs, cfg.gamma, cfg.reward_clip)
+        self.validation = Validation(cfg) if cfg.validate_every else None
         self.global_step = self.updates = 0
         self.recent: deque[float] = deque(maxlen=RECENT_EPISODES)
         self._clock = self._last_save = time.monotonic()
@@ -154,7 +162,7 @@ class Run:
         cls, run_dir: str | Path, total_steps: int | None = None, log: Callable[[str], None] = print
     ) -> Run:
         """The run saved in ``run_dir``, from its last checkpoint; ``total_steps`` extends it."""
-        payload = load_checkpoint(run_dir)
+        payload = load_checkpoint(Path(run_dir) / CHECKPOINT_NAME)  # the latest, not best.pt
         cfg = Config.from_dict(payload["config"])
         if total_steps is not None:
             cfg = cfg.replace(total_steps=total_steps)
@@ -237,6 +245,29 @@ class Run:
 
     # -- checkpoints ---------------------------------------------------------------------------
 
+    def validation_due(self) -> bool:
+        """Whether the walker is due to play its validation episodes now (``validate_every``)."""
+        return self.validation is not None and self.validation.due(self.global_step, self.done)
+
+    def validate(self) -> dict[str, Any]:
+        """Play the walker's validation episodes, log them, and keep it as ``best.pt`` if it is
+        the best so far; returns the ``validation.csv`` row."""
+        assert self.validation is not None, "the run does not validate (validate_every = 0)"
+        result = self.validation.play(self.agent.actor, self.agent.normalizer).summary()
+        best = self.validation.record(self.global_step, result["average"])
+        row = {
+            "update": self.updates,
+            "global_step": self.global_step,
+            "time_s": time.monotonic() - self._clock,
+            "average": result["average"],
+            "passing_rate": result["passing_rate"],
+            "best": int(best),
+        }
+        self._log.validation(row)
+        if best:
+            save_checkpoint(self.run_dir / BEST_NAME, self.state_dict())
+        return row
+
     def checkpoint_due(self) -> bool:
         """Whether ``checkpoint_every`` seconds have passed since the last save."""
         return time.monotonic() - self._last_save >= self.cfg.checkpoint_every
@@ -265,6 +296,7 @@ class Run:
                 "episodes": self.collector.episodes,
             },
             "recent_returns": list(self.recent),
+            **({"validation": self.validation.state_dict()} if self.validation else {}),
             **({"reward_scaler": self.reward_scaler.state_dict()} if self.reward_scaler else {}),
         }
 
@@ -279,6 +311,8 @@ class Run:
         self.updates = int(payload["counters"]["updates"])
         self._start_step = self.global_step
         self.recent.extend(payload.get("recent_returns", []))
+        if self.validation is not None and "validation" in payload:
+            self.validation.load_state_dict(payload["validation"])
         if self.reward_scaler is not None and "reward_scaler" in payload:
             self.reward_scaler.load_state_dict(payload["reward_scaler"])
         try:
@@ -316,6 +350,11 @@ class Run:
             "train_seconds": elapsed,
             "steps_per_second": (self.global_step - self._start_step) / max(elapsed, 1e-9),
             "recent_mean_return": self.recent_mean_return,
+            **(
+                {"best_validation": self.validation.best, "best_step": self.validation.best_step}
+                if self.validation
+                else {}
+            ),
         }
 
     def close(self) -> None:
@@ -386,6 +425,11 @@ def _drive(
                 if run.recent:
                     note = f"ret {run.recent_mean_return:.1f} ep {run.collector.episodes}"
                     bar.set_postfix_str(note, refresh=False)
+                if run.validation_due():
+                    v = run.validate()
+                    if progress:
+                        best = " (the best so far)" if v["best"] else ""
+                        bar.write(f"{run.global_step} steps: validation {v['average']:.1f}{best}")
                 if run.checkpoint_due():  # only here, at an update boundary: exact resume
                     run.save()
                 if on_update is not None:
@@ -401,4 +445,9 @@ def _drive(
         f"mean return {summary['recent_mean_return']:.1f}; checkpoint "
         f"{run.run_dir / CHECKPOINT_NAME}"
     )
+    if "best_validation" in summary:
+        log(
+            f"its walker: {run.run_dir / BEST_NAME}, validation average "
+            f"{summary['best_validation']:.1f} at {summary['best_step']} steps (validation.csv)"
+        )
     return summary

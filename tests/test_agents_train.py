@@ -46,7 +46,7 @@ def _cfg(**changes):
 
 
 def _params(run_dir) -> dict[str, torch.Tensor]:
-    payload = load_checkpoint(run_dir)
+    payload = load_checkpoint(run_dir / "checkpoint.pt")  # the latest, where a run validates
     out = {f"actor.{k}": v for k, v in payload["actor"].items()}
     out.update({f"critic.{k}": v for k, v in payload["critic"].items()})
     if payload["icm"] is not None:
@@ -111,7 +111,8 @@ def _kill_after(updates: int):
 
 @pytest.mark.parametrize("algo", ["ppo", "ppo-icm"])
 def test_resume_equals_uninterrupted(tmp_path, algo):
-    # The curiosity run also anneals its learning rates; the plain one scales its rewards.
+    # The curiosity run also anneals its learning rates; the plain one scales its rewards and
+    # chooses its walker on validation episodes.
     icm = algo == "ppo-icm"
     cfg = _cfg(
         algo=algo,
@@ -119,6 +120,8 @@ def test_resume_equals_uninterrupted(tmp_path, algo):
         total_steps=4096,
         anneal_lr=icm,
         normalize_rewards=not icm,
+        validate_every=0 if icm else 2048,
+        validate_episodes=2,
         checkpoint_every=0.0,
     )
     train(cfg, tmp_path / "straight", progress=False)
@@ -132,6 +135,44 @@ def test_resume_equals_uninterrupted(tmp_path, algo):
         assert torch.equal(a[k], b[k]), k
     assert any(not torch.equal(a[k], mid[k]) for k in a)  # the resumed half did train
     assert _episodes(tmp_path / "straight") == _episodes(tmp_path / "split")
+    if not icm:  # the same validations, and the same walker chosen
+        straight, split = (tmp_path / name / "validation.csv" for name in ("straight", "split"))
+        assert [r[1] for r in _validations(straight)] == ["2048", "4096"]
+        assert _validations(straight) == _validations(split)
+        a, b = (_params_of(tmp_path / name / "best.pt") for name in ("straight", "split"))
+        assert all(torch.equal(a[k], b[k]) for k in a)
+
+
+def _validations(path) -> list[tuple]:
+    with open(path, newline="") as f:
+        return [(r["update"], r["global_step"], r["average"], r["best"]) for r in csv.DictReader(f)]
+
+
+def _params_of(checkpoint) -> dict[str, torch.Tensor]:
+    payload = load_checkpoint(checkpoint)
+    return {f"{part}.{k}": v for part in ("actor", "critic") for k, v in payload[part].items()}
+
+
+def test_validation_keeps_the_best_walker_and_leaves_the_training_as_it_was(tmp_path):
+    cfg = _cfg(total_steps=3072, checkpoint_every=0.0)
+    train(cfg, tmp_path / "plain", progress=False)
+    train(cfg.replace(validate_every=1024, validate_episodes=3), tmp_path / "val", progress=False)
+    # No generator of the run moved: the same episodes and the same last parameters.
+    assert _episodes(tmp_path / "plain") == _episodes(tmp_path / "val")
+    latest = _params_of(tmp_path / "val" / "checkpoint.pt")
+    assert all(torch.equal(v, _params(tmp_path / "plain")[k]) for k, v in latest.items())
+    rows = _validations(tmp_path / "val" / "validation.csv")
+    assert [r[1] for r in rows] == ["1024", "2048", "3072"]
+    averages = [float(r[2]) for r in rows]
+    best = int(np.argmax(averages))
+    assert [r[3] for r in rows][best] == "1"
+    # The run directory now names the best walker; resume still goes on from the latest.
+    payload = load_checkpoint(tmp_path / "val")
+    assert payload["counters"]["global_step"] == 1024 * (best + 1)
+    assert payload["validation"]["best"] == pytest.approx(averages[best], abs=1e-3)
+    summary = train(cfg.replace(total_steps=4096), tmp_path / "val", resume=True, progress=False)
+    assert summary["global_step"] == 4096
+    assert [r[1] for r in _validations(tmp_path / "val" / "validation.csv")][-1] == "4096"
 
 
 def test_resume_can_extend_a_finished_run(tmp_path):

@@ -217,6 +217,10 @@ WRONG_CONTENT = {
     "actor_opt a list": _set(("actor_opt",), []),
     "collector without tensors": _set(("collector",), {"episodes": 3}),
     "rng a list": _set(("rng",), [1]),
+    "validation a list": _set(("validation",), [1.0]),
+    "validation best NaN": _set(
+        ("validation",), {"next_step": 0, "best": float("nan"), "best_step": 0, "last_step": 0}
+    ),
     "reward_scaler a list": _set(("reward_scaler",), [1.0]),
     "reward_scaler without returns": _set(("reward_scaler",), {"stats": {}}),
     "reward_scaler stats of another shape": lambda p: p.update(
