@@ -12,8 +12,11 @@ crossing scored 298.7, 298.2 and 285.4 on the test episodes). The first crossing
 too. A run stops at its time to solve, or at its cap. The clock is training time: it stops
 while the harness evaluates, on both sides alike. The walker a run stopped with (solved, at
 its cap or, with ``--train-to-end``, at its end) is validated if its last evaluation was of an
-earlier one and tested. The 100 validation episodes are Gym's solved window; fewer stop too
-early (20 stopped a walker at 300.8 that averaged 291.0 on the test episodes).
+earlier one and tested. A preset that chooses its walker on validation episodes
+(``validate_every``) is validated by the harness instead, on the same episodes, and its run
+ends with the best walker the harness validated (kept as ``best.pt`` with ``--keep``). The 100
+validation episodes are Gym's solved window; fewer stop too early (20 stopped a walker at
+300.8 that averaged 291.0 on the test episodes).
 
 Ours trains with ``--preset`` (default ``solve``; it also stops at the preset's
 ``total_steps``, or ``--total-steps``, over which its learning rates anneal) with
@@ -52,6 +55,7 @@ from pathlib import Path
 
 import numpy as np
 
+from agents.checkpoint import BEST_NAME, save_checkpoint
 from agents.config import SPLIT_SEEDS, Config, get_preset
 from agents.evaluate import Policy, run_episodes
 from benchmarks.sb3_zoo import zoo_ppo
@@ -90,9 +94,19 @@ class _Harness:
     """The shared judge: a training clock that stops while it plays validation episodes."""
 
     def __init__(
-        self, env_id: str, args: argparse.Namespace, max_minutes: float, to_end: bool = False
+        self,
+        env_id: str,
+        args: argparse.Namespace,
+        max_minutes: float,
+        to_end: bool = False,
+        keep_best: bool = False,
+        on_best: Callable[[], None] | None = None,
     ) -> None:
         self.env_id, self.args, self.cap_s, self.to_end = env_id, args, 60 * max_minutes, to_end
+        # A preset that chooses its walker on validation episodes ends with its best one: the
+        # harness's validations are then that choice (``on_best`` is told of each new best).
+        self.keep_best, self.on_best = keep_best, on_best
+        self.best: tuple[float, Policy, int] | None = None  # (average, walker, steps)
         self.start, self.evaluating_s = time.perf_counter(), 0.0
         self.next_eval, self.last = args.eval_every, -math.inf
         self.solved_at: tuple[float, int] | None = None  # (training seconds, steps)
@@ -123,6 +137,10 @@ class _Harness:
         ).summary()["average"]  # fmt: skip
         self.trace.append((steps, clock / 60, self.last))
         line = f"  {steps} steps, {clock / 60:.1f} min: validation {self.last:.1f}"
+        if self.keep_best and (self.best is None or self.last > self.best[0]):
+            self.best = (self.last, policy, steps)
+            if self.on_best is not None:
+                self.on_best()
         solved = False
         if self.last >= TARGET and self.solved_at is None:
             if self.crossed_at is None:
@@ -143,13 +161,17 @@ class _Harness:
 
     def outcome(self, policy: Policy, steps: int) -> Outcome:
         """The run that stopped at ``steps`` with ``policy``: validated (again, if its last
-        evaluation was of an earlier walker) and tested."""
+        evaluation was of an earlier walker) and tested; with ``keep_best`` the walker it
+        stops with is the best validated one, and that one is tested."""
         end_clock = self.training_s
         if not self.trace or self.trace[-1][0] != steps:
             self._validate(policy, steps)
+        validation = self.last
+        if self.keep_best and self.best is not None:
+            validation, policy, _ = self.best
         seconds, first = self.solved_at or (math.inf, steps)
         crossed = math.inf if self.crossed_at is None else self.crossed_at
-        out = Outcome(seconds / 60, first, crossed / 60, end_clock / 60, steps, self.last)
+        out = Outcome(seconds / 60, first, crossed / 60, end_clock / 60, steps, validation)
         if self.args.test_episodes > 0:
             s = self._test(policy)
             out.test, out.test_passing = s["average"], s["passing_rate"]
@@ -176,8 +198,16 @@ def ours(env_id: str, args: argparse.Namespace, seed: int) -> Outcome:
         def policy() -> Policy:  # copies: evaluating freezes the statistics it is given
             return Policy(copy.deepcopy(run.agent.actor), copy.deepcopy(run.agent.normalizer))
 
-        # Built, as SB3's model is, off the clock.
-        judge = _Harness(env_id, args, args.max_minutes, to_end=args.train_to_end)
+        def keep_walker() -> None:  # the preset's walker, as its own run would keep it
+            if args.keep is not None:
+                save_checkpoint(out / BEST_NAME, run.state_dict())
+
+        # Built, as SB3's model is, off the clock. A preset that validates (validate_every) is
+        # validated by the harness instead, on the same episodes; its run's walker is the best.
+        judge = _Harness(
+            env_id, args, args.max_minutes, to_end=args.train_to_end,
+            keep_best=cfg.validate_every > 0, on_best=keep_walker,
+        )  # fmt: skip
         while not run.done:
             run.step()
             if judge.done(run.global_step, policy):

@@ -56,8 +56,10 @@ class FakeEpisodes:
 
     def __init__(self, averages: dict[int, list[float]]) -> None:
         self.averages = {seed: iter(values) for seed, values in averages.items()}
+        self.played: list[tuple[int, object]] = []  # (episode seed, policy) of each call
 
     def __call__(self, policy, env_id, episodes, seed=SPLIT_SEEDS["test"], num_envs=16):
+        self.played.append((seed, policy))
         average = next(self.averages[seed])
         return Namespace(summary=lambda: {"average": average, "passing_rate": 1.0})
 
@@ -89,6 +91,26 @@ def test_training_to_the_end_keeps_the_first_time_it_reached_the_target(monkeypa
     # The walker it ended with was validated at its own step, not taken from 200's evaluation.
     assert j.trace[-1][0] == 250 and out.validation == j.last
     assert "solved at" in out.line() and "stopped at" in out.line()
+
+
+def test_a_preset_that_validates_ends_with_its_best_validated_walker(monkeypatch):
+    val, test = SPLIT_SEEDS["validation"], SPLIT_SEEDS["test"]
+    # 305 at 200 is confirmed by the test (303); the walker it ends with is tested again (304).
+    fake = FakeEpisodes({val: [290.0, 305.0, 295.0], test: [303.0, 304.0]})
+    monkeypatch.setattr(solve_time, "run_episodes", fake)
+    bests = []
+    args = Namespace(eval_every=100, eval_episodes=2, test_episodes=2)
+    j = solve_time._Harness(
+        "PlanarBiped-v1", args, 10.0, to_end=True, keep_best=True, on_best=lambda: bests.append(1)
+    )
+    walkers = [StandStill() for _ in range(3)]
+    for steps, walker in zip((100, 200, 300), walkers, strict=True):
+        assert not j.done(steps, lambda w=walker: w)
+    assert len(bests) == 2  # 290, then 305: two new bests, 295 none
+    out = j.outcome(walkers[2], 300)
+    assert out.validation == 305.0 and out.end_steps == 300
+    assert fake.played[-1] == (test, walkers[1]) and out.test == 304.0  # the best was tested
+    assert out.steps == 200  # solved there
 
 
 def test_an_average_below_the_target_goes_on_and_the_cap_stops_it():
