@@ -265,7 +265,10 @@ PRESETS: dict[str, Config] = {
     # late (a KL spike); gradient clipping with a KL stop held runs at 269-280. Annealed over
     # 4M steps (as the shipped ``ppo`` walker, seed 2, was trained) 4 of 7 fresh seeds solved,
     # the rest standing at 280-296 when the rates reached 0; over 6M, 4 of 5 fresh seeds solved
-    # and all 5 reached 300 on validation on the way (README).
+    # and all 5 reached 300 on validation on the way (README). So since 2026-12-20 the run keeps
+    # its best walker on 100 validation episodes played every 250k steps, as those five were
+    # (best 302-320, one walker's validation moving by up to 16 points between evaluations);
+    # the training is the same with or without it (docs/runs.md, issue 28).
     "solve": Config(
         num_envs=32,
         batch_size=4096,
@@ -276,6 +279,7 @@ PRESETS: dict[str, Config] = {
         critic_lr=1e-3,
         anneal_lr=True,
         total_steps=6_000_000,
+        validate_every=250_000,
     ),
 }
 # The solve preset on walkers randomized per episode (every knob of ``bipedal_mj.domain`` at its
