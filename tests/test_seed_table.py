@@ -1,0 +1,31 @@
+"""tools/seed_table.py: a fresh-seed sweep's table, its walkers on the test episodes."""
+
+import json
+
+from agents.config import SPLIT_SEEDS, get_preset
+from agents.evaluate import evaluate
+from agents.train import train
+from tools import seed_table
+
+
+def test_the_table_plays_each_finished_runs_walker_once_and_lists_the_rest(tmp_path):
+    cfg = get_preset("study").replace(
+        env_id="PlanarBiped-v1", total_steps=2048, num_envs=2, batch_size=512,
+        minibatch_size=256, update_epochs=1, validate_every=1024, validate_episodes=2,
+    )  # fmt: skip
+    done, under_way = tmp_path / "runs" / "a", tmp_path / "runs" / "b"
+    train(cfg.replace(seed=7), done, progress=False)
+    train(cfg.replace(seed=8, total_steps=1024), under_way, progress=False)
+    (under_way / "config.json").write_text(json.dumps(cfg.replace(seed=8).to_dict()))
+    rows = [seed_table.row(run, episodes=3) for run in (done, under_way)]
+    assert [r["finished"] for r in rows] == [True, False]
+    a = rows[0]
+    # The walker is best.pt, the best of the run's validations, played on the test episodes.
+    expected = evaluate(done / "best.pt", 3, seed=SPLIT_SEEDS["test"]).summary()["average"]
+    assert a["test"] == expected and a["validations"] == 2 and a["steps"] == 2048
+    assert json.loads((done / seed_table.TEST_JSON).read_text())["average"] == expected
+    again = seed_table.row(done, episodes=3)  # read from its cache, not played again
+    assert again == a
+    text = seed_table.table(rows)
+    assert "| 7 |" in text and "| 8 | (training) |" in text
+    assert "0 of 1 finished seeds solved (1 still training)" in text

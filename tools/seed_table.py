@@ -1,0 +1,116 @@
+"""Does a preset solve on every seed? The table of a sweep over fresh seeds, on the test episodes.
+
+For each finished trial of the sweep in ``SWEEP_DIR`` (``python -m agents sweep``): its seed,
+training time, the validation average of its walker (the best of its validations, from
+``validation.csv``, and when it was reached), and that walker (what ``agents evaluate RUN``
+plays: ``best.pt``) on ``--episodes`` deterministic test episodes, with its passing rate and
+whether it solved (its first 100 average 300). The test episodes choose nothing here: every
+walker was chosen by its run on validation episodes before this plays them. Each evaluation is
+cached as ``RUN/test.eval.json``, so a table of a sweep still under way fills in as trials
+finish (unfinished trials are listed, not played).
+
+    python -m tools.seed_table runs/sweeps/solve_fresh_seeds [--episodes 100] [--out TABLE.md]
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import statistics
+from pathlib import Path
+
+from agents.checkpoint import BEST_NAME, CHECKPOINT_NAME
+from agents.config import SPLIT_SEEDS
+from agents.errors import UsageError
+from agents.evaluate import evaluate
+from agents.plot import read_columns
+from agents.sweep.summary import cumulative_time
+
+TEST_JSON = "test.eval.json"
+
+
+def finished(run: Path) -> bool:
+    """The run trained its planned steps (and so played its last validation)."""
+    config = json.loads((run / "config.json").read_text())
+    ups = read_columns(run / "updates.csv") if (run / "updates.csv").exists() else {}
+    batch = config["batch_size"]
+    planned = -(-config["total_steps"] // batch) * batch
+    return bool(ups) and int(ups["global_step"][-1]) >= planned and (run / BEST_NAME).exists()
+
+
+def row(run: Path, episodes: int) -> dict:
+    """One trial's row; plays (or reads the cached) test episodes of a finished run."""
+    config = json.loads((run / "config.json").read_text())
+    out = {"seed": config["seed"], "run": run.name, "finished": finished(run)}
+    if not out["finished"]:
+        return out
+    ups = read_columns(run / "updates.csv")
+    out["minutes"] = float(cumulative_time(ups["time_s"])[-1]) / 60
+    out["steps"] = int(ups["global_step"][-1])
+    with open(run / "validation.csv", newline="") as f:
+        vals = list(csv.DictReader(f))
+    best = max(vals, key=lambda r: float(r["average"]))
+    out["validation"] = float(best["average"])
+    out["best_step"] = int(best["global_step"])
+    out["validations_300"] = sum(float(r["average"]) >= 300 for r in vals)
+    out["validations"] = len(vals)
+    cached = run / TEST_JSON
+    if not cached.exists():
+        partial = run / f"{TEST_JSON}.partial"
+        evaluate(run, episodes, seed=SPLIT_SEEDS["test"], json_out=partial)
+        partial.replace(cached)
+    test = json.loads(cached.read_text())
+    if test["episodes"] != episodes:
+        raise UsageError(f"{cached} holds {test['episodes']} episodes, not {episodes}; delete it")
+    out.update(test=test["average"], passing=test["passing_rate"], solved=test["solved"])
+    return out
+
+
+def table(rows: list[dict]) -> str:
+    lines = [
+        "| seed | training time | walker: best validation average (at steps; validations >= 300) "
+        "| test episodes: average | passing | solved |",
+        "|---|---|---|---|---|---|",
+    ]
+    for r in sorted(rows, key=lambda r: r["seed"]):
+        if not r["finished"]:
+            lines.append(f"| {r['seed']} | (training) | | | | |")
+            continue
+        lines.append(
+            f"| {r['seed']} | {r['minutes']:.1f} min ({r['steps'] / 1e6:.1f}M steps) | "
+            f"{r['validation']:.1f} ({r['best_step'] / 1e6:.2f}M; {r['validations_300']} of "
+            f"{r['validations']}) | {r['test']:.1f} | {r['passing']:.2f} | "
+            f"{'yes' if r['solved'] else 'no'} |"
+        )
+    done = [r for r in rows if r["finished"]]
+    if done:
+        tests = [r["test"] for r in done]
+        spread = f" ± {statistics.stdev(tests):.1f}" if len(tests) > 1 else ""
+        lines += [
+            "",
+            f"{sum(r['solved'] for r in done)} of {len(done)} finished seeds solved "
+            f"({len(rows) - len(done)} still training); test average {statistics.fmean(tests):.1f}"
+            f"{spread} (mean ± sample standard deviation), median {statistics.median(tests):.1f}, "
+            f"worst {min(tests):.1f}",
+        ]
+    return "\n".join(lines)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("sweep_dir", type=Path)
+    parser.add_argument("--episodes", type=int, default=100)
+    parser.add_argument("--out", type=Path, help="also write the table here")
+    args = parser.parse_args()
+    runs = sorted(p for p in (args.sweep_dir / "runs").glob("*") if (p / CHECKPOINT_NAME).exists())
+    if not runs:
+        raise SystemExit(f"no runs with a checkpoint in {args.sweep_dir / 'runs'}")
+    text = table([row(run, args.episodes) for run in runs])
+    print(text)
+    if args.out is not None:
+        args.out.write_text(text + "\n")
+
+
+if __name__ == "__main__":
+    main()
