@@ -219,7 +219,7 @@ def _config(config: Any) -> tuple[Config | None, str | None]:
         return None, "env_id or init_from is not a string"
     if not _is_int(cfg.seed):
         return None, f"seed is {cfg.seed!r}, not an integer"
-    for name in ("normalize_advantages", "anneal_lr", "normalize_obs"):
+    for name in ("normalize_advantages", "anneal_lr", "normalize_obs", "normalize_rewards"):
         if not isinstance(getattr(cfg, name), bool):
             return None, f"{name} is {getattr(cfg, name)!r}, not a bool"
     return cfg, None
@@ -290,14 +290,17 @@ def _normalizer_problem(state: Any, dims: list[int]) -> str | None:
 
 def _optional_problem(payload: dict[str, Any]) -> str | None:
     """The fields a training run's checkpoint adds (a shipped policy may lack them)."""
-    steps = ("next_step", "best_step", "last_step")
-    validation = payload.get("validation", {**dict.fromkeys(steps, 0), "best": 0.0})
-    if not (
-        _is_str_dict(validation)
-        and all(_is_int(validation.get(k)) for k in steps)
-        and (_is_number(validation.get("best")) or validation.get("best") == -math.inf)
-    ):  # best: -inf before the first validation
-        return "validation is not a dict of next_step, best, best_step and last_step"
+    if "validation" in payload:
+        validation, steps = payload["validation"], ("next_step", "best_step", "last_step")
+        best = validation.get("best") if _is_str_dict(validation) else None
+        if not (
+            _is_str_dict(validation)
+            and all(_is_int(validation.get(k)) for k in steps)
+            and isinstance(best, float | int)
+            and not isinstance(best, bool)
+            and (math.isfinite(best) or best == -math.inf)  # -inf before the first validation
+        ):
+            return "validation is not a dict of next_step, best, best_step and last_step"
     returns = payload.get("recent_returns", [])
     if not isinstance(returns, list) or not all(_is_number(r) for r in returns):
         return "recent_returns is not a list of numbers"
@@ -327,9 +330,16 @@ def _optional_problem(payload: dict[str, Any]) -> str | None:
             if not isinstance(col.get(key), torch.Tensor):
                 return f"collector {key} is not a tensor"
     if "reward_scaler" in payload:
-        scaler = payload["reward_scaler"]
-        if not (_is_str_dict(scaler) and isinstance(scaler.get("returns"), torch.Tensor)):
-            return "reward_scaler is not a dict with the envs' returns"
+        scaler, num_envs = payload["reward_scaler"], payload["config"].get("num_envs")
+        returns = scaler.get("returns") if _is_str_dict(scaler) else None
+        if not (
+            isinstance(returns, torch.Tensor)
+            and returns.is_floating_point()
+            and not returns.requires_grad
+            and tuple(returns.shape) == (num_envs,)
+            and bool(torch.isfinite(returns).all())
+        ):
+            return f"reward_scaler is not a dict with the {num_envs} envs' finite returns"
         problem = _normalizer_problem(scaler.get("stats"), [1])
         if problem:
             return f"reward_scaler stats: {problem}"

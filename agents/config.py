@@ -141,9 +141,9 @@ class Config:
     """Standardized observations are clipped to [-obs_clip, obs_clip] (value not in the
     study)."""
     normalize_rewards: bool = False
-    """Divide the rewards the learner sees by the running std of the discounted return, as
-    RL Zoo's PPO does (``agents.reward_scale``; not in the study). Training only: logged
-    returns, evaluation and scores stay the env's rewards."""
+    """Divide the rewards the learner sees by the running std of the discounted return, the
+    idea of RL Zoo's VecNormalize reward (``agents.reward_scale``; not in the study). Training
+    only: logged returns, evaluation and scores stay the env's rewards."""
     reward_clip: float = 10.0
     """Scaled rewards are clipped to [-reward_clip, reward_clip] (``normalize_rewards``)."""
 
@@ -284,7 +284,9 @@ PRESETS: dict[str, Config] = {
 }
 # The solve preset on walkers randomized per episode (every knob of ``bipedal_mj.domain`` at its
 # study ranges): does a walker trained so cross to Box2D and to perturbed walkers better than a
-# plain one? (docs/randomization.md)
+# plain one? (docs/randomization.md; its runs predate validate_every and kept their last
+# walkers.) Like the solve preset it now keeps its best walker on validation episodes, played
+# on the plain env: the env it is for.
 PRESETS["solve-randomized"] = dataclasses.replace(
     PRESETS["solve"], env_kwargs={k: list(v) for k, v in STUDY_RANGES.items()}
 )
@@ -294,7 +296,9 @@ PRESETS["solve-randomized"] = dataclasses.replace(
 # over the study's forward model on validation episodes (seed 2000), seeds 10 and 11 of each:
 # 309.6 against 298.9 on average (PPO's solve preset: 310.7); the shipped walker is seed 10
 # (README, docs/runs.md). Until 2026-12-15 this preset had the forward model. It keeps the
-# 4M steps it was chosen with (the solve preset now trains over 6M).
+# 4M steps it was chosen with (the solve preset now trains over 6M); it inherits the solve
+# preset's validation (its best walker on validation episodes), which the shipped walker's
+# run predates.
 PRESETS["solve-icm"] = dataclasses.replace(
     PRESETS["solve"],
     algo="ppo-icm",

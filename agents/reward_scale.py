@@ -1,14 +1,18 @@
 """Reward scaling by the running spread of the discounted return (``Config.normalize_rewards``).
 
-What Stable-Baselines3's ``VecNormalize(norm_reward=True)`` and Gymnasium's ``NormalizeReward``
-do, and RL Zoo's BipedalWalker-v3 PPO uses: each env keeps its discounted return
-``G_t = gamma * G_{t-1} + r_t`` (restarting after an episode ends), a running variance of
+The idea of Stable-Baselines3's ``VecNormalize(norm_reward=True)`` and Gymnasium's
+``NormalizeReward``, which RL Zoo's BipedalWalker-v3 PPO uses: each env keeps its discounted
+return ``G_t = gamma * G_{t-1} + r_t`` (restarting after an episode ends), a running variance of
 those returns is kept, and the rewards the learner sees are divided by its standard deviation
 (not centred, so a reward's sign stays) and clipped. The critic then learns values of order
 one whatever the task's reward scale: here a fall's -100 against about 0.3 a step of walking.
+One difference: those wrappers divide each step's reward by the std of that moment; here the
+statistics take in a whole rollout's returns first and the rollout is divided by the std they
+end with (one numpy pass per update, no Python per step).
 
-Training only: episode returns in the logs, evaluation and every reported score are the
-env's own rewards. The state is part of a run's checkpoint, so a resumed run scales as an
+Training only: episode returns in the logs, evaluation and every reported score are the env's
+own rewards; the value columns of ``updates.csv`` (value, value_target, advantage) are then in
+the scaled units. The state is part of a run's checkpoint, so a resumed run scales as an
 uninterrupted one.
 """
 

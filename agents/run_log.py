@@ -39,7 +39,11 @@ UPDATE_FIELDS = [
     "icm_forward_loss",
     "icm_inverse_loss",
 ]
-VALIDATION_FIELDS = ["update", "global_step", "time_s", "average", "passing_rate", "best"]
+VALIDATION_CSV = "validation.csv"
+# time_s: the run's training clock; seconds: how long the validation took (not in the clock).
+VALIDATION_FIELDS = [
+    "update", "global_step", "time_s", "average", "passing_rate", "best", "seconds"
+]  # fmt: skip
 _LOSSES = ("policy_loss", "value_loss", "entropy", "approx_kl", "clip_fraction")
 
 
@@ -80,12 +84,13 @@ class RunLog:
             episodes, updates, purge_step = resumed_at
             _truncate_csv(run_dir / "episodes.csv", "episode", episodes)
             _truncate_csv(run_dir / "updates.csv", "update", updates)
-            _truncate_csv(run_dir / "validation.csv", "update", updates)
+            _truncate_csv(run_dir / VALIDATION_CSV, "update", updates)
         self._writer = SummaryWriter(str(run_dir), purge_step=purge_step)
         self._ep_file, self._ep_csv = _open_csv(run_dir / "episodes.csv", EPISODE_FIELDS)
         self._up_file, self._up_csv = _open_csv(run_dir / "updates.csv", UPDATE_FIELDS)
         self._run_dir = run_dir
-        self._val: tuple[Any, csv.DictWriter] | None = None  # opened at the first validation
+        self._val_file: Any = None  # opened at the first validation
+        self._val_csv: csv.DictWriter | None = None
 
     def episodes(self, episodes: Iterable[Episode], elapsed: float) -> None:
         for ep in episodes:
@@ -124,12 +129,14 @@ class RunLog:
 
     def validation(self, row: dict[str, Any]) -> None:
         """One validation's ``validation.csv`` row (``agents.validation``), and its scalar."""
-        if self._val is None:
-            self._val = _open_csv(self._run_dir / "validation.csv", VALIDATION_FIELDS)
-        self._val[1].writerow(
-            {k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in row.items()}
+        if self._val_csv is None:
+            self._val_file, self._val_csv = _open_csv(
+                self._run_dir / VALIDATION_CSV, VALIDATION_FIELDS
+            )
+        self._val_csv.writerow(
+            {k: f"{v:.6g}" if isinstance(v, float) else v for k, v in row.items()}
         )
-        self._val[0].flush()
+        self._val_file.flush()
         self._writer.add_scalar("charts/validation_average", row["average"], row["global_step"])
 
     def flush(self, tensorboard: bool = False) -> None:
@@ -141,6 +148,6 @@ class RunLog:
     def close(self) -> None:
         self._ep_file.close()
         self._up_file.close()
-        if self._val is not None:
-            self._val[0].close()
+        if self._val_file is not None:
+            self._val_file.close()
         self._writer.close()

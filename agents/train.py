@@ -46,7 +46,7 @@ from agents.gae import compute_gae
 from agents.ppo import explained_variance, ppo_update
 from agents.reward_scale import RewardScaler
 from agents.rollout import RolloutBuffer, RolloutCollector
-from agents.run_log import EPISODE_FIELDS, UPDATE_FIELDS, RunLog
+from agents.run_log import EPISODE_FIELDS, UPDATE_FIELDS, VALIDATION_CSV, RunLog
 from agents.threads import pick_threads
 from agents.validation import Validation
 from agents.vecenv import (
@@ -135,6 +135,7 @@ class Run:
         self.recent: deque[float] = deque(maxlen=RECENT_EPISODES)
         self._clock = self._last_save = time.monotonic()
         self._start_step = 0
+        self.validation_seconds = 0.0  # this session's, left out of its clock
 
     @classmethod
     def start(cls, cfg: Config, run_dir: str | Path, log: Callable[[str], None] = print) -> Run:
@@ -146,6 +147,10 @@ class Run:
                 "it, or choose another --out"
             )
         run_dir.mkdir(parents=True, exist_ok=True)
+        for stale in (BEST_NAME, VALIDATION_CSV):  # of a run killed before its first checkpoint
+            if (run_dir / stale).exists():
+                log(f"removing {run_dir / stale}, left by a run that never saved a checkpoint")
+                (run_dir / stale).unlink()
         run = cls(cfg.validate(), run_dir, log)
         try:
             if cfg.init_from is not None:
@@ -162,7 +167,10 @@ class Run:
         cls, run_dir: str | Path, total_steps: int | None = None, log: Callable[[str], None] = print
     ) -> Run:
         """The run saved in ``run_dir``, from its last checkpoint; ``total_steps`` extends it."""
-        payload = load_checkpoint(Path(run_dir) / CHECKPOINT_NAME)  # the latest, not best.pt
+        latest = Path(run_dir) / CHECKPOINT_NAME  # the latest state, not best.pt
+        if not latest.exists():
+            raise CheckpointError(f"no {CHECKPOINT_NAME} in run directory {run_dir}")
+        payload = load_checkpoint(latest)
         cfg = Config.from_dict(payload["config"])
         if total_steps is not None:
             cfg = cfg.replace(total_steps=total_steps)
@@ -253,8 +261,12 @@ class Run:
         """Play the walker's validation episodes, log them, and keep it as ``best.pt`` if it is
         the best so far; returns the ``validation.csv`` row."""
         assert self.validation is not None, "the run does not validate (validate_every = 0)"
+        began = time.monotonic()
         result = self.validation.play(self.agent.actor, self.agent.normalizer).summary()
         best = self.validation.record(self.global_step, result["average"])
+        seconds = time.monotonic() - began
+        self._clock += seconds  # the run's clock (time_s) counts training, as solve_time's does
+        self.validation_seconds += seconds
         row = {
             "update": self.updates,
             "global_step": self.global_step,
@@ -262,10 +274,14 @@ class Run:
             "average": result["average"],
             "passing_rate": result["passing_rate"],
             "best": int(best),
+            "seconds": seconds,
         }
         self._log.validation(row)
         if best:
             save_checkpoint(self.run_dir / BEST_NAME, self.state_dict())
+            # And the run's checkpoint with it: a resume then starts from this walker's state,
+            # never from an earlier one that could train another way past a best.pt on disk.
+            self.save()
         return row
 
     def checkpoint_due(self) -> bool:
@@ -321,6 +337,8 @@ class Run:
             # The agent resumes as saved; only the episodes under way are lost.
             self._say(f"warning: the envs cannot resume their episodes ({err}); they start anew")
             self.collector.start_new_episodes(restart_env_episodes(self.envs, payload["env_state"]))
+            if self.reward_scaler is not None:
+                self.reward_scaler.returns[:] = 0.0  # the episodes they belonged to are gone
             return
         if not np.array_equal(obs, self.collector.obs_raw):
             self._say(
@@ -351,7 +369,11 @@ class Run:
             "steps_per_second": (self.global_step - self._start_step) / max(elapsed, 1e-9),
             "recent_mean_return": self.recent_mean_return,
             **(
-                {"best_validation": self.validation.best, "best_step": self.validation.best_step}
+                {
+                    "best_validation": self.validation.best,
+                    "best_step": self.validation.best_step,
+                    "validation_seconds": self.validation_seconds,
+                }
                 if self.validation
                 else {}
             ),
@@ -448,6 +470,7 @@ def _drive(
     if "best_validation" in summary:
         log(
             f"its walker: {run.run_dir / BEST_NAME}, validation average "
-            f"{summary['best_validation']:.1f} at {summary['best_step']} steps (validation.csv)"
+            f"{summary['best_validation']:.1f} at {summary['best_step']} steps (validation.csv; "
+            f"{summary['validation_seconds']:.0f} s of validation, not in the time above)"
         )
     return summary

@@ -154,6 +154,13 @@ class _Harness:
         print(line, flush=True)
         return solved
 
+    @property
+    def swaps_in_best(self) -> bool:
+        """Whether the run ends with its best validated walker rather than its last: a preset
+        that validates and a run that did not stop at a solved walker."""
+        stopped_at_solve = self.solved_at is not None and not self.to_end
+        return self.keep_best and self.best is not None and not stopped_at_solve
+
     def _test(self, policy: Policy) -> dict:
         """The test episodes' summary (the README's tables' episodes, seed 1000)."""
         episodes = max(self.args.test_episodes, 1)
@@ -161,14 +168,16 @@ class _Harness:
 
     def outcome(self, policy: Policy, steps: int) -> Outcome:
         """The run that stopped at ``steps`` with ``policy``: validated (again, if its last
-        evaluation was of an earlier walker) and tested; with ``keep_best`` the walker it
-        stops with is the best validated one, and that one is tested."""
+        evaluation was of an earlier walker) and tested. With ``keep_best`` a run that trained
+        on (to its end or its cap) stops with its best validated walker, and that one is
+        tested; a run stopped at its first solved walker stops with that one."""
         end_clock = self.training_s
         if not self.trace or self.trace[-1][0] != steps:
             self._validate(policy, steps)
         validation = self.last
-        if self.keep_best and self.best is not None:
-            validation, policy, _ = self.best
+        if self.swaps_in_best:
+            validation, policy, best_steps = self.best
+            print(f"  its walker: the best validated one, at {best_steps} steps", flush=True)
         seconds, first = self.solved_at or (math.inf, steps)
         crossed = math.inf if self.crossed_at is None else self.crossed_at
         out = Outcome(seconds / 60, first, crossed / 60, end_clock / 60, steps, validation)
@@ -213,7 +222,9 @@ def ours(env_id: str, args: argparse.Namespace, seed: int) -> Outcome:
             if judge.done(run.global_step, policy):
                 break
         if args.keep is not None:
-            run.save()  # the walker it ends with, for `python -m agents evaluate DIR`
+            run.save()  # where it ended, for `python -m agents train --resume DIR`
+            if cfg.validate_every and not judge.swaps_in_best:  # it stopped at a solved walker
+                keep_walker()  # the walker `python -m agents evaluate DIR` plays
         return judge.outcome(policy(), run.global_step)
 
 

@@ -33,9 +33,10 @@ from benchmarks.sb3_zoo import zoo_ppo
 def ours(preset: Config, env_id: str, steps: int, env_threads: int) -> float:
     from agents.train import train
 
-    cfg = preset.replace(
-        env_id=env_id, total_steps=steps, checkpoint_every=1e9, env_threads=env_threads
-    )
+    cfg = preset.replace(  # the training loop alone: no validation episodes
+        env_id=env_id, total_steps=steps, checkpoint_every=1e9, env_threads=env_threads,
+        validate_every=0,
+    )  # fmt: skip
     with tempfile.TemporaryDirectory() as tmp:
         summary = train(cfg, Path(tmp) / "run", progress=False, log=lambda _msg: None)
     return summary["global_step"] / summary["train_seconds"]

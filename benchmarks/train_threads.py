@@ -36,8 +36,8 @@ def main() -> None:
     p.add_argument("--rounds", type=int, default=2)
     args = p.parse_args()
     cores = available_cpus()
-    base = get_preset(args.preset).replace(
-        env_id=args.env, total_steps=args.steps, checkpoint_every=1e9
+    base = get_preset(args.preset).replace(  # the training loop alone: no validation episodes
+        env_id=args.env, total_steps=args.steps, checkpoint_every=1e9, validate_every=0
     )
     pairs = sorted({(e, t) for e in (1, cores) for t in (1, cores)}) + [(0, 0)]
     rates: dict[tuple[int, int], list[float]] = {pair: [] for pair in pairs}

@@ -3,6 +3,7 @@
 import csv
 import json
 import statistics
+import time
 
 import gymnasium as gym
 import numpy as np
@@ -153,6 +154,41 @@ def _params_of(checkpoint) -> dict[str, torch.Tensor]:
     return {f"{part}.{k}": v for part in ("actor", "critic") for k, v in payload[part].items()}
 
 
+def test_the_runs_clock_leaves_its_validations_out(tmp_path, monkeypatch):
+    from agents.validation import Validation
+
+    play = Validation.play
+
+    def slow_play(self, actor, normalizer):  # each validation takes a second longer
+        time.sleep(1.0)
+        return play(self, actor, normalizer)
+
+    monkeypatch.setattr(Validation, "play", slow_play)
+    cfg = _cfg(total_steps=2048, validate_every=1024, validate_episodes=2)
+    began = time.monotonic()
+    summary = train(cfg, tmp_path / "run", progress=False)
+    wall = time.monotonic() - began
+    with open(tmp_path / "run" / "updates.csv", newline="") as f:
+        clock = float(list(csv.DictReader(f))[-1]["time_s"])
+    with open(tmp_path / "run" / "validation.csv", newline="") as f:
+        seconds = [float(r["seconds"]) for r in csv.DictReader(f)]
+    assert len(seconds) == 2 and min(seconds) >= 1.0
+    assert clock <= wall - 2.0 and summary["train_seconds"] <= wall - 2.0
+    assert summary["validation_seconds"] == pytest.approx(sum(seconds), abs=1e-3)
+
+
+def test_a_new_run_clears_the_walker_a_run_killed_before_its_first_checkpoint_left(tmp_path):
+    cfg = _cfg(total_steps=2048, validate_every=1024, validate_episodes=2, checkpoint_every=1e9)
+    run_dir = tmp_path / "run"
+    with pytest.raises(_Killed):  # validated at 1024 (best.pt), killed before any checkpoint
+        train(cfg, run_dir, progress=False, on_update=_kill_after(1))
+    (run_dir / "checkpoint.pt").unlink()  # the best's own checkpoint, as if never written
+    assert (run_dir / "best.pt").exists()
+    train(cfg.replace(seed=5, validate_every=0), run_dir, progress=False)
+    assert not (run_dir / "best.pt").exists() and not (run_dir / "validation.csv").exists()
+    assert load_checkpoint(run_dir)["config"]["seed"] == 5  # the run directory's walker is its own
+
+
 def test_validation_keeps_the_best_walker_and_leaves_the_training_as_it_was(tmp_path):
     cfg = _cfg(total_steps=3072, checkpoint_every=0.0)
     train(cfg, tmp_path / "plain", progress=False)
@@ -163,6 +199,7 @@ def test_validation_keeps_the_best_walker_and_leaves_the_training_as_it_was(tmp_
     assert all(torch.equal(v, _params(tmp_path / "plain")[k]) for k, v in latest.items())
     rows = _validations(tmp_path / "val" / "validation.csv")
     assert [r[1] for r in rows] == ["1024", "2048", "3072"]
+
     averages = [float(r[2]) for r in rows]
     best = int(np.argmax(averages))
     assert [r[3] for r in rows][best] == "1"

@@ -221,10 +221,20 @@ WRONG_CONTENT = {
     "validation best NaN": _set(
         ("validation",), {"next_step": 0, "best": float("nan"), "best_step": 0, "last_step": 0}
     ),
+    "validation best a tensor": _set(
+        ("validation",), {"next_step": 0, "best": torch.zeros(2), "best_step": 0, "last_step": 0}
+    ),
     "reward_scaler a list": _set(("reward_scaler",), [1.0]),
+    "reward_scaler returns 0-d": lambda p: p.update(
+        reward_scaler={"returns": torch.tensor(0.0, dtype=torch.float64), "stats": {}}
+    ),
+    "reward_scaler returns NaN": lambda p: p.update(
+        reward_scaler={"returns": torch.full((32,), float("nan"), dtype=torch.float64), "stats": {}}
+    ),
+    "config normalize_rewards a string": _set(("config", "normalize_rewards"), "yes"),
     "reward_scaler without returns": _set(("reward_scaler",), {"stats": {}}),
     "reward_scaler stats of another shape": lambda p: p.update(
-        reward_scaler={"returns": torch.zeros(2, dtype=torch.float64), "stats": p["normalizer"]}
+        reward_scaler={"returns": torch.zeros(32, dtype=torch.float64), "stats": p["normalizer"]}
     ),
     "env_state a string": _set(("env_state",), "state"),
     "env_state a dict without the native snapshot": _set(("env_state",), {"envs": []}),

@@ -24,8 +24,9 @@ def test_the_table_plays_each_finished_runs_walker_once_and_lists_the_rest(tmp_p
     expected = evaluate(done / "best.pt", 3, seed=SPLIT_SEEDS["test"]).summary()["average"]
     assert a["test"] == expected and a["validations"] == 2 and a["steps"] == 2048
     assert json.loads((done / seed_table.TEST_JSON).read_text())["average"] == expected
+    cached = (done / seed_table.TEST_JSON).stat().st_mtime_ns
     again = seed_table.row(done, episodes=3)  # read from its cache, not played again
-    assert again == a
+    assert again == a and (done / seed_table.TEST_JSON).stat().st_mtime_ns == cached
     text = seed_table.table(rows)
     assert "| 7 |" in text and "| 8 | (training) |" in text
     assert "0 of 1 finished seeds solved (1 still training)" in text

@@ -113,6 +113,21 @@ def test_a_preset_that_validates_ends_with_its_best_validated_walker(monkeypatch
     assert out.steps == 200  # solved there
 
 
+def test_a_validating_preset_stopped_at_its_solve_keeps_the_solved_walker(monkeypatch):
+    val, test = SPLIT_SEEDS["validation"], SPLIT_SEEDS["test"]
+    # 305 first, unconfirmed by the test (295); 302 next, confirmed (301): solved there.
+    fake = FakeEpisodes({val: [305.0, 302.0], test: [295.0, 301.0, 301.5]})
+    monkeypatch.setattr(solve_time, "run_episodes", fake)
+    args = Namespace(eval_every=100, eval_episodes=2, test_episodes=2)
+    j = solve_time._Harness("PlanarBiped-v1", args, 10.0, keep_best=True)
+    walkers = [StandStill() for _ in range(2)]
+    assert not j.done(100, lambda: walkers[0])
+    assert j.done(200, lambda: walkers[1]) and j.solved_at[1] == 200
+    assert not j.swaps_in_best  # the solved walker, not the higher unconfirmed one
+    out = j.outcome(walkers[1], 200)
+    assert out.validation == 302.0 and fake.played[-1] == (test, walkers[1])
+
+
 def test_an_average_below_the_target_goes_on_and_the_cap_stops_it():
     j, policy = judge(), StandStill()
     assert not j.done(100, lambda: policy)  # standing still earns far less than 300

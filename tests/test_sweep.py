@@ -27,8 +27,10 @@ from agents.sweep.summary import (
     TrialRecord,
     cumulative_time,
     format_value,
+    sort_rows,
     summarize,
     trial_row,
+    validation_stats,
 )
 
 SWEEPS = Path(__file__).resolve().parent.parent / "sweeps"
@@ -225,10 +227,23 @@ def test_seeds_of_a_setting_are_ranked_by_their_worst_validation_average(tmp_pat
     assert (a["validation_min"], a["validation_max"], a["validation_300"]) == (250.0, 335.0, "2/3")
     assert a["validation_p20"] == pytest.approx(282.0)  # 250 + 0.4 * (330 - 250)
     assert a["validation_mean"] == pytest.approx(305.0)
+    assert a["validated"] == "3/3"
     c = next(g for g in result.groups if g["ent_coef"] == "0.1")
-    assert math.isnan(c["validation_min"]) and c["validation_300"] == ""
+    assert math.isnan(c["validation_min"]) and c["validation_300"] == "0/1"
     assert result.groups[-1] is c  # a setting without validation ranks last
     assert math.isnan(next(r for r in result.rows if r["trial"] == "C0")["validation_avg"])
+
+
+def test_a_group_with_a_trial_still_unvalidated_ranks_after_the_complete_ones():
+    complete = {"validated": "2/2", "validation_min": 290.0}
+    partial = {"validated": "1/2", "validation_min": 310.0}  # its other seed may be its worst
+    assert sort_rows([partial, complete], "validation_min") == [complete, partial]
+    stats = validation_stats([305.0, math.nan])
+    assert (stats["validated"], stats["validation_300"], stats["validation_min"]) == (
+        "1/2",
+        "1/2",
+        305.0,
+    )
 
 
 # --- a tiny sweep on a local Ray -------------------------------------------------------------

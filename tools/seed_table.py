@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import hashlib
 import json
 import statistics
 from pathlib import Path
@@ -33,10 +34,16 @@ TEST_JSON = "test.eval.json"
 def finished(run: Path) -> bool:
     """The run trained its planned steps (and so played its last validation)."""
     config = json.loads((run / "config.json").read_text())
+    if not config.get("validate_every"):
+        raise UsageError(f"{run} does not choose its walker on validation (validate_every = 0)")
     ups = read_columns(run / "updates.csv") if (run / "updates.csv").exists() else {}
     batch = config["batch_size"]
     planned = -(-config["total_steps"] // batch) * batch
     return bool(ups) and int(ups["global_step"][-1]) >= planned and (run / BEST_NAME).exists()
+
+
+def digest(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
 def row(run: Path, episodes: int) -> dict:
@@ -50,19 +57,19 @@ def row(run: Path, episodes: int) -> dict:
     out["steps"] = int(ups["global_step"][-1])
     with open(run / "validation.csv", newline="") as f:
         vals = list(csv.DictReader(f))
-    best = max(vals, key=lambda r: float(r["average"]))
+    best = [r for r in vals if r["best"] == "1"][-1]  # the run's own choice, best.pt
     out["validation"] = float(best["average"])
     out["best_step"] = int(best["global_step"])
     out["validations_300"] = sum(float(r["average"]) >= 300 for r in vals)
     out["validations"] = len(vals)
-    cached = run / TEST_JSON
-    if not cached.exists():
-        partial = run / f"{TEST_JSON}.partial"
+    cached, walker = run / TEST_JSON, digest(run / BEST_NAME)
+    test = json.loads(cached.read_text()) if cached.exists() else None
+    if test is None or test.get("walker_sha256") != walker or test["episodes"] != episodes:
+        partial = run / f"{TEST_JSON}.partial"  # played again for another walker or count
         evaluate(run, episodes, seed=SPLIT_SEEDS["test"], json_out=partial)
-        partial.replace(cached)
-    test = json.loads(cached.read_text())
-    if test["episodes"] != episodes:
-        raise UsageError(f"{cached} holds {test['episodes']} episodes, not {episodes}; delete it")
+        test = {**json.loads(partial.read_text()), "walker_sha256": walker}
+        cached.write_text(json.dumps(test, indent=1) + "\n")
+        partial.unlink()
     out.update(test=test["average"], passing=test["passing_rate"], solved=test["solved"])
     return out
 

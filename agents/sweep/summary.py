@@ -10,11 +10,14 @@ runs themselves, also across resumes.  Per trial:
 * ``steps_to_300`` / ``time_to_300_s``: env steps and training seconds (summed over resumes)
   when a 100-episode mean first reached 300, the study's "solved" score; empty if never;
 * ``validation_avg`` / ``validation_passing``: where the spec asks for validation episodes,
-  the finished walker's deterministic average and passing rate on them (``validation.json``).
+  the finished run's walker's deterministic average and passing rate on them
+  (``validation.json``); for a run that chose its walker on those episodes
+  (``validate_every``), the average it was chosen by, which leans high.
 
 Trials that differ only in seed are grouped; with validation episodes a group is ranked by
 its worst seed's validation average (or its 20th percentile, or the mean: the spec's
-``validation.rank_by``), since a preset is for every seed a user picks.
+``validation.rank_by``), since a preset is for every seed a user picks; groups with trials
+still unvalidated rank after the complete ones.
 """
 
 from __future__ import annotations
@@ -142,18 +145,23 @@ def validation_row(run_dir: Path) -> dict[str, float]:
 
 
 def validation_stats(averages: Sequence[float]) -> dict[str, Any]:
-    """A group's validation averages: mean, worst, 20th percentile (linear, numpy's default),
-    best, and how many seeds reached 300."""
+    """A group's validation averages: how many of its trials have one, their mean, worst,
+    20th percentile (linear, numpy's default) and best, and how many of all its trials reached
+    300 (a trial without one, unfinished or stopped early, has not)."""
     v = [a for a in averages if not math.isnan(a)]
+    counts = {
+        "validated": f"{len(v)}/{len(averages)}",
+        "validation_300": f"{sum(a >= SOLVED_SCORE for a in v)}/{len(averages)}",
+    }
     if not v:
         none = ("validation_mean", "validation_min", "validation_p20", "validation_max")
-        return {**dict.fromkeys(none, math.nan), "validation_300": ""}
+        return {**counts, **dict.fromkeys(none, math.nan)}
     return {
+        **counts,
         "validation_mean": statistics.fmean(v),
         "validation_min": min(v),
         "validation_p20": float(np.percentile(v, 20)),
         "validation_max": max(v),
-        "validation_300": f"{sum(a >= SOLVED_SCORE for a in v)}/{len(v)}",
     }
 
 
@@ -191,10 +199,14 @@ def group_rows(
 
 
 def sort_rows(rows: Sequence[dict[str, Any]], key: str) -> list[dict[str, Any]]:
-    """Best first by ``key``; NaN last."""
-    return sorted(
-        rows, key=lambda r: (math.isnan(r[key]), -r[key] if not math.isnan(r[key]) else 0)
-    )
+    """Best first by ``key``; NaN last. Groups whose trials are not all validated come after
+    those that are: their worst seed may be one that has not finished (or was stopped early)."""
+
+    def rank(r: dict[str, Any]) -> tuple:
+        done, total = r.get("validated", "1/1").split("/")
+        return (done != total, math.isnan(r[key]), -r[key] if not math.isnan(r[key]) else 0)
+
+    return sorted(rows, key=rank)
 
 
 def _cell(value: Any) -> str:

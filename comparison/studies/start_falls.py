@@ -14,6 +14,7 @@ with Box2D's would start them.
 from __future__ import annotations
 
 import argparse
+import contextlib
 
 import gymnasium as gym
 import numpy as np
@@ -26,23 +27,24 @@ EARLY = 100  # steps: a fall before this is a fall at the start
 
 def play(policy: Policy, env_id: str, seed: int, first_obs: np.ndarray | None) -> tuple[float, int]:
     """One deterministic episode; its return and the step it fell at (-1: no fall)."""
-    env = gym.make(env_id)
-    obs, _ = env.reset(seed=seed)
-    if first_obs is not None:
-        obs = first_obs
-    total = 0.0
-    for t in range(1600):
-        obs, reward, terminated, truncated, _ = env.step(policy(obs))
-        total += float(reward)
-        if terminated or truncated:
-            # Both engines end a fall with exactly -100 (Box2D's game over), the course's end
-            # with a terminated step of ordinary reward.
-            return total, t if terminated and reward == -100 else -1
+    with contextlib.closing(gym.make(env_id)) as env:
+        obs, _ = env.reset(seed=seed)
+        if first_obs is not None:
+            obs = first_obs
+        total = 0.0
+        for t in range(1600):
+            obs, reward, terminated, truncated, _ = env.step(policy(obs))
+            total += float(reward)
+            if terminated or truncated:
+                # Both engines end a fall with exactly -100 (Box2D's game over), the course's
+                # end with a terminated step of ordinary reward.
+                return total, t if terminated and reward == -100 else -1
     return total, -1
 
 
 def first_observation(env_id: str, seed: int) -> np.ndarray:
-    return gym.make(env_id).reset(seed=seed)[0]
+    with contextlib.closing(gym.make(env_id)) as env:
+        return env.reset(seed=seed)[0]
 
 
 def main() -> None:
