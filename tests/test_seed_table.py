@@ -27,6 +27,10 @@ def test_the_table_plays_each_finished_runs_walker_once_and_lists_the_rest(tmp_p
     cached = (done / seed_table.TEST_JSON).stat().st_mtime_ns
     again = seed_table.row(done, episodes=3)  # read from its cache, not played again
     assert again == a and (done / seed_table.TEST_JSON).stat().st_mtime_ns == cached
+    seed_table.keep(done, tmp_path / "kept")
+    kept = evaluate(tmp_path / "kept" / "walker.pt", 3, seed=SPLIT_SEEDS["test"]).summary()
+    assert kept["average"] == expected  # the exported walker is the run's
+    assert (tmp_path / "kept" / seed_table.TEST_JSON).exists()
     text = seed_table.table(rows)
     assert "| 7 |" in text and "| 8 | (training) |" in text
     assert "0 of 1 finished seeds solved (1 still training)" in text

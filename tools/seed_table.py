@@ -10,6 +10,11 @@ cached as ``RUN/test.eval.json``, so a table of a sweep still under way fills in
 finish (unfinished trials are listed, not played).
 
     python -m tools.seed_table runs/sweeps/solve_fresh_seeds [--episodes 100] [--out TABLE.md]
+        [--keep DIR]
+
+``--keep DIR`` copies each finished run's logs, validations and test table into
+``DIR/runs/TRIAL/``, with its walker exported alone (``walker.pt``: no optimizer or env
+state, what ``agents evaluate`` plays), small enough to commit.
 """
 
 from __future__ import annotations
@@ -18,10 +23,11 @@ import argparse
 import csv
 import hashlib
 import json
+import shutil
 import statistics
 from pathlib import Path
 
-from agents.checkpoint import BEST_NAME, CHECKPOINT_NAME
+from agents.checkpoint import BEST_NAME, CHECKPOINT_NAME, export_policy
 from agents.config import SPLIT_SEEDS
 from agents.errors import UsageError
 from agents.evaluate import evaluate
@@ -62,6 +68,8 @@ def row(run: Path, episodes: int) -> dict:
     out["best_step"] = int(best["global_step"])
     out["validations_300"] = sum(float(r["average"]) >= 300 for r in vals)
     out["validations"] = len(vals)
+    # Runs from before the clock left the validations out (their validation.csv has no seconds).
+    out["clock_with_validations"] = "seconds" not in vals[0]
     cached, walker = run / TEST_JSON, digest(run / BEST_NAME)
     test = json.loads(cached.read_text()) if cached.exists() else None
     if test is None or test.get("walker_sha256") != walker or test["episodes"] != episodes:
@@ -72,6 +80,17 @@ def row(run: Path, episodes: int) -> dict:
         partial.unlink()
     out.update(test=test["average"], passing=test["passing_rate"], solved=test["solved"])
     return out
+
+
+KEPT_FILES = ("config.json", "episodes.csv", "updates.csv", "validation.csv", TEST_JSON)
+
+
+def keep(run: Path, dst: Path) -> None:
+    """A finished run's logs and exported walker in ``dst``."""
+    dst.mkdir(parents=True, exist_ok=True)
+    for name in KEPT_FILES:
+        shutil.copy2(run / name, dst / name)
+    export_policy(run, dst / "walker.pt")  # a run directory names its walker: best.pt
 
 
 def table(rows: list[dict]) -> str:
@@ -85,7 +104,8 @@ def table(rows: list[dict]) -> str:
             lines.append(f"| {r['seed']} | (training) | | | | |")
             continue
         lines.append(
-            f"| {r['seed']} | {r['minutes']:.1f} min ({r['steps'] / 1e6:.1f}M steps) | "
+            f"| {r['seed']} | {r['minutes']:.1f} min ({r['steps'] / 1e6:.1f}M steps"
+            f"{', with its validations' if r['clock_with_validations'] else ''}) | "
             f"{r['validation']:.1f} ({r['best_step'] / 1e6:.2f}M; {r['validations_300']} of "
             f"{r['validations']}) | {r['test']:.1f} | {r['passing']:.2f} | "
             f"{'yes' if r['solved'] else 'no'} |"
@@ -109,11 +129,16 @@ def main() -> None:
     parser.add_argument("sweep_dir", type=Path)
     parser.add_argument("--episodes", type=int, default=100)
     parser.add_argument("--out", type=Path, help="also write the table here")
+    parser.add_argument("--keep", type=Path, help="copy the finished runs' logs and walkers here")
     args = parser.parse_args()
     runs = sorted(p for p in (args.sweep_dir / "runs").glob("*") if (p / CHECKPOINT_NAME).exists())
     if not runs:
         raise SystemExit(f"no runs with a checkpoint in {args.sweep_dir / 'runs'}")
-    text = table([row(run, args.episodes) for run in runs])
+    rows = [row(run, args.episodes) for run in runs]
+    for run, r in zip(runs, rows, strict=True):
+        if args.keep is not None and r["finished"]:
+            keep(run, args.keep / "runs" / run.name)
+    text = table(rows)
     print(text)
     if args.out is not None:
         args.out.write_text(text + "\n")
