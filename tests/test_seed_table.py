@@ -33,4 +33,11 @@ def test_the_table_plays_each_finished_runs_walker_once_and_lists_the_rest(tmp_p
     assert (tmp_path / "kept" / seed_table.TEST_JSON).exists()
     text = seed_table.table(rows)
     assert "| 7 |" in text and "| 8 | (training) |" in text
-    assert "0 of 1 finished seeds solved (1 still training)" in text
+    assert "0 of 1 finished seeds solved (1 to come)" in text
+
+
+def test_seeds_the_spec_plans_without_a_run_are_listed_as_not_started(tmp_path):
+    (tmp_path / "spec.json").write_text(json.dumps({"search": {"seed": {"grid": [1, 2, 3]}}}))
+    rows = seed_table.unstarted(tmp_path, started={2})
+    assert [(r["seed"], r["state"]) for r in rows] == [(1, "not started"), (3, "not started")]
+    assert "| 3 | (not started) |" in seed_table.table(rows)

@@ -93,6 +93,16 @@ def keep(run: Path, dst: Path) -> None:
     export_policy(run, dst / "walker.pt")  # a run directory names its walker: best.pt
 
 
+def unstarted(sweep_dir: Path, started: set[int]) -> list[dict]:
+    """Rows for the seeds the sweep's spec will run that have no run yet."""
+    spec = sweep_dir / "spec.json"
+    planned = json.loads(spec.read_text())["search"].get("seed", {}) if spec.exists() else {}
+    seeds = planned.get("grid", [])
+    return [
+        {"seed": s, "finished": False, "state": "not started"} for s in seeds if s not in started
+    ]
+
+
 def table(rows: list[dict]) -> str:
     lines = [
         "| seed | training time | walker: best validation average (at steps; validations >= 300) "
@@ -101,7 +111,7 @@ def table(rows: list[dict]) -> str:
     ]
     for r in sorted(rows, key=lambda r: r["seed"]):
         if not r["finished"]:
-            lines.append(f"| {r['seed']} | (training) | | | | |")
+            lines.append(f"| {r['seed']} | ({r.get('state', 'training')}) | | | | |")
             continue
         lines.append(
             f"| {r['seed']} | {r['minutes']:.1f} min ({r['steps'] / 1e6:.1f}M steps"
@@ -117,7 +127,7 @@ def table(rows: list[dict]) -> str:
         lines += [
             "",
             f"{sum(r['solved'] for r in done)} of {len(done)} finished seeds solved "
-            f"({len(rows) - len(done)} still training); test average {statistics.fmean(tests):.1f}"
+            f"({len(rows) - len(done)} to come); test average {statistics.fmean(tests):.1f}"
             f"{spread} (mean ± sample standard deviation), median {statistics.median(tests):.1f}, "
             f"worst {min(tests):.1f}",
         ]
@@ -138,7 +148,7 @@ def main() -> None:
     for run, r in zip(runs, rows, strict=True):
         if args.keep is not None and r["finished"]:
             keep(run, args.keep / "runs" / run.name)
-    text = table(rows)
+    text = table(rows + unstarted(args.sweep_dir, {r["seed"] for r in rows}))
     print(text)
     if args.out is not None:
         args.out.write_text(text + "\n")
