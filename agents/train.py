@@ -1,4 +1,4 @@
-"""The training loop: collect -> (curiosity) -> GAE -> PPO update -> log -> checkpoint.
+"""The training loop: collect -> (curiosity) -> GAE -> PPO update -> log -> (validate) -> save.
 
 ``Run`` is one training run in its folder: ``Run.start(cfg, run_dir)`` or
 ``Run.resume(run_dir)``, then ``run.step()`` once per update, ``run.save()`` for a checkpoint
