@@ -19,8 +19,9 @@ validation episodes are Gym's solved window; fewer stop too early (20 stopped a 
 300.8 that averaged 291.0 on the test episodes).
 
 Ours trains with ``--preset`` (default ``solve``; it also stops at the preset's
-``total_steps``, or ``--total-steps``, over which its learning rates anneal) with
-``--env-threads`` threads stepping its vector env. Stable-Baselines3 trains with RL Zoo's
+``total_steps``, or ``--total-steps``, over which its learning rates anneal) on the threads the
+preset picks (every core for its env and for torch; ``--env-threads`` and ``--torch-threads``
+set them), and SB3 on as many torch threads. Stable-Baselines3 trains with RL Zoo's
 BipedalWalker-v3 hyperparameters, as RL Zoo runs them (SB3's DummyVecEnv, VecNormalize), on
 each of ``--sb3-envs``: by default the same env, PlanarBiped-v1; add BipedalWalker-v3 for
 what a Box2D user runs today. Each side runs once per seed, and the medians are compared.
@@ -58,6 +59,7 @@ import numpy as np
 from agents.checkpoint import BEST_NAME, save_checkpoint
 from agents.config import SPLIT_SEEDS, Config, get_preset
 from agents.evaluate import Policy, run_episodes
+from agents.threads import pick_threads
 from benchmarks.sb3_zoo import zoo_ppo
 
 TARGET = 300.0
@@ -194,7 +196,9 @@ def _kept_dir(args: argparse.Namespace, seed: int) -> Path:
 def ours(env_id: str, args: argparse.Namespace, seed: int) -> Outcome:
     from agents.train import Run
 
-    cfg = get_preset(args.preset).replace(env_id=env_id, seed=seed, env_threads=args.env_threads)
+    cfg = get_preset(args.preset).replace(
+        env_id=env_id, seed=seed, env_threads=args.env_threads, torch_threads=args.torch_threads
+    )
     if args.total_steps is not None:
         cfg = cfg.replace(total_steps=args.total_steps)
     with contextlib.ExitStack() as stack:
@@ -280,13 +284,17 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--env", default=Config.env_id)
     parser.add_argument("--preset", default="solve")
-    parser.add_argument("--env-threads", type=int, default=2, help="ours; 2 on an idle 2-core box")
+    parser.add_argument("--env-threads", type=int, default=0, help="ours; 0: the preset picks")
+    parser.add_argument("--torch-threads", type=int, default=0, help="ours; 0: the preset picks")
     parser.add_argument("--sb3-envs", nargs="+", default=[Config.env_id])
     parser.add_argument("--seeds", type=int, nargs="*", default=[0], help="ours; none: SB3 alone")
     parser.add_argument("--sb3-seeds", type=int, nargs="*", help="default: --seeds; none: no SB3")
     parser.add_argument("--max-minutes", type=float, default=30.0, help="cap for each of ours")
     parser.add_argument("--sb3-max-minutes", type=float, help="default: --max-minutes")
-    parser.add_argument("--sb3-torch-threads", type=int, default=1, help="ours use 1 too")
+    parser.add_argument(
+        "--sb3-torch-threads", type=int, default=0,
+        help="0: as many as ours (the picked count, every core)",
+    )  # fmt: skip
     parser.add_argument("--eval-every", type=int, default=250_000, help="env steps")
     parser.add_argument("--eval-episodes", type=int, default=100)
     parser.add_argument(
@@ -310,6 +318,12 @@ def main() -> None:
             parser.error(f"{kept} is not empty; --keep needs a fresh directory")
     if args.sb3_max_minutes is None:
         args.sb3_max_minutes = args.max_minutes
+    env_threads, torch_threads, picked = pick_threads(
+        args.env_threads, args.torch_threads, get_preset(args.preset).num_envs
+    )
+    args.sb3_torch_threads = args.sb3_torch_threads or torch_threads
+    print(f"ours: {picked}; SB3: torch threads {args.sb3_torch_threads}, its DummyVecEnv "
+          f"steps its envs on one", flush=True)  # fmt: skip
     print(f"solved = {args.eval_episodes} validation episodes average {TARGET:.0f}, checked every "
           f"{args.eval_every} steps, and the same walker averages {TARGET:.0f} on "
           f"{max(args.test_episodes, 1)} test episodes; clocks stop while evaluating",
@@ -318,7 +332,7 @@ def main() -> None:
     for seed in args.seeds:
         out = ours(args.env, args, seed)
         ours_min.append(out.minutes)
-        print(f"ours ({args.preset}, {args.env_threads} env threads) on {args.env}, seed {seed}: "
+        print(f"ours ({args.preset}, {env_threads} env threads) on {args.env}, seed {seed}: "
               f"{out.line()}", flush=True)  # fmt: skip
     median_ours = _median(ours_min, args.max_minutes) if ours_min else None
     if median_ours is not None:

@@ -3,7 +3,11 @@ update) at each (env threads, torch threads) pair of 1 and every core, and at wh
 picks by itself (``agents.threads.pick_threads``: 0 and 0), one after the other in one run.
 
     python -m benchmarks.train_threads [--preset solve] [--env PlanarBiped-v1] [--steps 131072]
-        [--rounds 2]
+        [--rounds 2] [--init-from WALKER]
+
+``--init-from`` (a walker's name or run directory) times the walking phase of a run: a fresh
+walker falls within a few dozen steps, so its episodes, resets and contacts are not those of
+the millions of steps after it learns to walk.
 
 Prints env steps per second of each pair per round, each pair's median, and the picked pair's
 rate against the fastest pair's (the picking rule's target: >= 0.95).
@@ -34,14 +38,17 @@ def main() -> None:
     p.add_argument("--env", default=Config.env_id)
     p.add_argument("--steps", type=int, default=131072)
     p.add_argument("--rounds", type=int, default=2)
+    p.add_argument("--init-from", help="a walker to start from (name or run directory)")
     args = p.parse_args()
     cores = available_cpus()
     base = get_preset(args.preset).replace(  # the training loop alone: no validation episodes
-        env_id=args.env, total_steps=args.steps, checkpoint_every=1e9, validate_every=0
-    )
+        env_id=args.env, total_steps=args.steps, checkpoint_every=1e9, validate_every=0,
+        init_from=args.init_from,
+    )  # fmt: skip
     pairs = sorted({(e, t) for e in (1, cores) for t in (1, cores)}) + [(0, 0)]
     rates: dict[tuple[int, int], list[float]] = {pair: [] for pair in pairs}
-    print(f"{cores} cores, {args.preset} preset on {args.env}, {args.steps} steps a training")
+    start = f", from {args.init_from}" if args.init_from else ""
+    print(f"{cores} cores, {args.preset} preset on {args.env}, {args.steps} steps a run" + start)
     for k in range(args.rounds):
         for env_threads, torch_threads in pairs:
             cfg = base.replace(env_threads=env_threads, torch_threads=torch_threads)

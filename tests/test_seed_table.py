@@ -33,7 +33,8 @@ def test_the_table_plays_each_finished_runs_walker_once_and_lists_the_rest(tmp_p
     assert (tmp_path / "kept" / seed_table.TEST_JSON).exists()
     text = seed_table.table(rows)
     assert "| 7 |" in text and "| 8 | (training) |" in text
-    assert "0 of 1 finished seeds solved (1 to come)" in text
+    assert "0 of 1 finished seeds (1 to come) solved" in text
+    assert "0 of 1 seeds solved;" in seed_table.table(rows[:1])  # all finished: none to come
 
 
 def test_seeds_the_spec_plans_without_a_run_are_listed_as_not_started(tmp_path):

@@ -155,8 +155,8 @@ def test_medians_count_unreached_runs_at_the_cap():
 def test_ours_trains_to_the_end_past_the_target_and_keeps_its_run(tmp_path, monkeypatch):
     monkeypatch.setattr(solve_time, "TARGET", -math.inf)  # reached at the first evaluation
     args = Namespace(
-        preset="solve", env_threads=1, total_steps=8192, keep=tmp_path, train_to_end=True,
-        max_minutes=10.0, eval_every=4096, eval_episodes=2, test_episodes=2,
+        preset="solve", env_threads=1, torch_threads=1, total_steps=8192, keep=tmp_path,
+        train_to_end=True, max_minutes=10.0, eval_every=4096, eval_episodes=2, test_episodes=2,
     )  # fmt: skip
     out = solve_time.ours("PlanarBiped-v1", args, seed=5)
     assert out.steps == 4096 and math.isfinite(out.minutes)  # the first time it got there

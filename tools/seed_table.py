@@ -123,11 +123,13 @@ def table(rows: list[dict]) -> str:
     done = [r for r in rows if r["finished"]]
     if done:
         tests = [r["test"] for r in done]
+        to_come = len(rows) - len(done)
+        seeds = f"finished seeds ({to_come} to come)" if to_come else "seeds"
         spread = f" ± {statistics.stdev(tests):.1f}" if len(tests) > 1 else ""
         lines += [
             "",
-            f"{sum(r['solved'] for r in done)} of {len(done)} finished seeds solved "
-            f"({len(rows) - len(done)} to come); test average {statistics.fmean(tests):.1f}"
+            f"{sum(r['solved'] for r in done)} of {len(done)} {seeds} solved; "
+            f"test average {statistics.fmean(tests):.1f}"
             f"{spread} (mean ± sample standard deviation), median {statistics.median(tests):.1f}, "
             f"worst {min(tests):.1f}",
         ]
