@@ -38,10 +38,10 @@ def available_cpus() -> int:
 def pick_threads(env_threads: int, torch_threads: int, num_envs: int) -> tuple[int, int, str]:
     """(env threads, torch threads, a line saying what was picked) for a config's values, 0
     meaning "pick": every core for both, the env's stepping (at most one thread per env) and
-    torch's updates, which take turns. On an idle 2-core box that is the fastest pair
-    (``benchmarks/train_threads.py``: 4595 env steps/s against 4153 with one torch thread); on
-    a box other runs share, torch's threads wait on each other, so give ``--torch-threads 1``
-    there."""
+    torch's updates, which take turns. On an idle 2-core box that trains within 0.91-0.98x of
+    the fastest pair measured (``benchmarks/train_threads.py``, ``benchmarks/RESULTS.md``; one
+    env thread with two torch threads was as fast or faster); on a box other runs share,
+    torch's threads wait on each other, so give ``--torch-threads 1`` there."""
     cores = available_cpus()
     env = env_threads or min(cores, num_envs)
     torch = torch_threads or cores

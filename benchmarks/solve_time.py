@@ -21,7 +21,9 @@ validation episodes are Gym's solved window; fewer stop too early (20 stopped a 
 Ours trains with ``--preset`` (default ``solve``; it also stops at the preset's
 ``total_steps``, or ``--total-steps``, over which its learning rates anneal) on the threads the
 preset picks (every core for its env and for torch; ``--env-threads`` and ``--torch-threads``
-set them), and SB3 on as many torch threads. Stable-Baselines3 trains with RL Zoo's
+set them), and SB3 on as many torch threads. (Until 2026-12-20 ours ran on 2 env threads and 1
+torch thread, SB3 on 1: ``--env-threads 2 --torch-threads 1 --sb3-torch-threads 1`` reruns the
+earlier commands as they ran.) Stable-Baselines3 trains with RL Zoo's
 BipedalWalker-v3 hyperparameters, as RL Zoo runs them (SB3's DummyVecEnv, VecNormalize), on
 each of ``--sb3-envs``: by default the same env, PlanarBiped-v1; add BipedalWalker-v3 for
 what a Box2D user runs today. Each side runs once per seed, and the medians are compared.
@@ -284,8 +286,8 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--env", default=Config.env_id)
     parser.add_argument("--preset", default="solve")
-    parser.add_argument("--env-threads", type=int, default=0, help="ours; 0: the preset picks")
-    parser.add_argument("--torch-threads", type=int, default=0, help="ours; 0: the preset picks")
+    parser.add_argument("--env-threads", type=int, default=0, help="ours; 0: every core")
+    parser.add_argument("--torch-threads", type=int, default=0, help="ours; 0: every core")
     parser.add_argument("--sb3-envs", nargs="+", default=[Config.env_id])
     parser.add_argument("--seeds", type=int, nargs="*", default=[0], help="ours; none: SB3 alone")
     parser.add_argument("--sb3-seeds", type=int, nargs="*", help="default: --seeds; none: no SB3")
@@ -293,7 +295,7 @@ def main() -> None:
     parser.add_argument("--sb3-max-minutes", type=float, help="default: --max-minutes")
     parser.add_argument(
         "--sb3-torch-threads", type=int, default=0,
-        help="0: as many as ours (the picked count, every core)",
+        help="0: as many as ours (--torch-threads; every core where that is 0)",
     )  # fmt: skip
     parser.add_argument("--eval-every", type=int, default=250_000, help="env steps")
     parser.add_argument("--eval-episodes", type=int, default=100)
@@ -322,8 +324,8 @@ def main() -> None:
         args.env_threads, args.torch_threads, get_preset(args.preset).num_envs
     )
     args.sb3_torch_threads = args.sb3_torch_threads or torch_threads
-    print(f"ours: {picked}; SB3: torch threads {args.sb3_torch_threads}, its DummyVecEnv "
-          f"steps its envs on one", flush=True)  # fmt: skip
+    print(f"ours on {picked}; SB3 on torch threads {args.sb3_torch_threads}, its DummyVecEnv "
+          f"stepping its envs on one", flush=True)  # fmt: skip
     print(f"solved = {args.eval_episodes} validation episodes average {TARGET:.0f}, checked every "
           f"{args.eval_every} steps, and the same walker averages {TARGET:.0f} on "
           f"{max(args.test_episodes, 1)} test episodes; clocks stop while evaluating",
@@ -332,7 +334,8 @@ def main() -> None:
     for seed in args.seeds:
         out = ours(args.env, args, seed)
         ours_min.append(out.minutes)
-        print(f"ours ({args.preset}, {env_threads} env threads) on {args.env}, seed {seed}: "
+        print(f"ours ({args.preset}, {env_threads} env / {torch_threads} torch threads) on "
+              f"{args.env}, seed {seed}: "
               f"{out.line()}", flush=True)  # fmt: skip
     median_ours = _median(ours_min, args.max_minutes) if ours_min else None
     if median_ours is not None:

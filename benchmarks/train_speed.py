@@ -9,8 +9,8 @@ BipedalWalker-v3 hyperparameters: 32 envs (DummyVecEnv), n_steps 2048, batch 64,
 gamma 0.999, GAE lambda 0.95, ent_coef 0.001, lr 2.5e-4, clip 0.18, VecNormalize obs+reward.
 Its update size is 32 * 2048 = 65536 steps, so ``--steps`` is rounded up to a multiple of
 that for SB3 (one full rollout + update at least).  SB3 keeps torch's default thread count;
-ours uses its config's ``torch_threads`` (1) and steps a native vector env (PlanarBiped-v1's)
-on ``--env-threads`` (2) threads.
+ours uses its config's ``torch_threads`` (the presets: every core) and steps a native vector
+env (PlanarBiped-v1's) on ``--env-threads`` (2) threads.
 
     python -m benchmarks.train_speed [--env PlanarBiped-v1] [--steps 65536] [--presets solve seed]
 """

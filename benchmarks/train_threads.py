@@ -47,8 +47,10 @@ def main() -> None:
     )  # fmt: skip
     pairs = sorted({(e, t) for e in (1, cores) for t in (1, cores)}) + [(0, 0)]
     rates: dict[tuple[int, int], list[float]] = {pair: [] for pair in pairs}
-    start = f", from {args.init_from}" if args.init_from else ""
-    print(f"{cores} cores, {args.preset} preset on {args.env}, {args.steps} steps a run" + start)
+    origin = f", from {args.init_from}" if args.init_from else ""
+    print(
+        f"{cores} cores, {args.preset} preset on {args.env}, {args.steps} steps a training" + origin
+    )
     for k in range(args.rounds):
         for env_threads, torch_threads in pairs:
             cfg = base.replace(env_threads=env_threads, torch_threads=torch_threads)

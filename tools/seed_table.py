@@ -124,11 +124,11 @@ def table(rows: list[dict]) -> str:
     if done:
         tests = [r["test"] for r in done]
         to_come = len(rows) - len(done)
-        seeds = f"finished seeds ({to_come} to come)" if to_come else "seeds"
+        counted = f"finished seeds ({to_come} to come)" if to_come else "seeds"
         spread = f" ± {statistics.stdev(tests):.1f}" if len(tests) > 1 else ""
         lines += [
             "",
-            f"{sum(r['solved'] for r in done)} of {len(done)} {seeds} solved; "
+            f"{sum(r['solved'] for r in done)} of {len(done)} {counted} solved; "
             f"test average {statistics.fmean(tests):.1f}"
             f"{spread} (mean ± sample standard deviation), median {statistics.median(tests):.1f}, "
             f"worst {min(tests):.1f}",
