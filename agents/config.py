@@ -68,10 +68,9 @@ class Config:
     num_envs: int = 16
     """Environments stepped together (Gymnasium vector API); inference is batched over them."""
     torch_threads: int = 0
-    """``torch.set_num_threads`` for the run; 0 = every core the run may use (``agents.threads``;
-    within 0.91-0.98x of the fastest on an idle box, ``benchmarks/train_threads.py``). Give 1
-    where other runs share the cores: torch's threads then wait on each other (4x slower,
-    measured)."""
+    """``torch.set_num_threads`` for the run; 0 = every core the run may use (``agents.threads``
+    says how that measured). Give 1 where other runs share the cores: torch's threads then wait
+    on each other (4x slower, measured)."""
     env_threads: int = 0
     """Threads that step an env's native batched vector env (PlanarBiped-v1's), 1 = the
     training process's own; 0 = every core the run may use (``OMP_NUM_THREADS`` where set, as
