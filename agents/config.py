@@ -124,7 +124,13 @@ class Config:
     """Decay every learning rate (actor, critic, curiosity) linearly to 0 over
     ``total_steps``, as CleanRL's ``anneal_lr``: late updates take smaller steps (not in the
     study). The fraction is 1 - updates done / updates planned, so resuming with a larger
-    ``--steps`` raises the rates again and decays them over the new total."""
+    ``--steps`` raises the rates again and decays them over the new total. ``anneal_steps`` and
+    ``lr_end`` shorten the decay and stop it above 0."""
+    anneal_steps: int = 0
+    """Env steps over which ``anneal_lr`` decays the rates; 0 = ``total_steps``. After them the
+    rates hold at ``lr_end`` of their configured values."""
+    lr_end: float = 0.0
+    """The fraction of each configured learning rate that ``anneal_lr`` decays to, in [0, 1)."""
 
     # --- networks ----------------------------------------------------------------------------
     actor_hidden: tuple[int, ...] = (256, 128)
@@ -173,6 +179,14 @@ class Config:
         """Updates needed to reach ``total_steps``."""
         return math.ceil(self.total_steps / self.batch_size)
 
+    def lr_fraction(self, updates: int) -> float:
+        """The fraction of each configured learning rate for the update after ``updates`` done:
+        1 without ``anneal_lr``, else linear from 1 to ``lr_end`` over ``anneal_steps``."""
+        if not self.anneal_lr:
+            return 1.0
+        planned = math.ceil(self.anneal_steps / self.batch_size) or self.num_updates
+        return 1.0 - (1.0 - self.lr_end) * min(1.0, updates / planned)
+
     def validate(self) -> Config:
         """Raise UsageError on inconsistent values; return self for chaining."""
         if self.algo not in ALGOS:
@@ -185,9 +199,10 @@ class Config:
             value = getattr(self, name)
             if not isinstance(value, int) or value <= 0:
                 raise UsageError(f"{name} must be a positive integer, got {value!r}")
-        value = self.validate_every
-        if not isinstance(value, int) or isinstance(value, bool) or value < 0:
-            raise UsageError(f"validate_every must be an integer >= 0 (0: never), got {value!r}")
+        for name, zero in (("validate_every", "never"), ("anneal_steps", "total_steps")):
+            value = getattr(self, name)
+            if not isinstance(value, int) or isinstance(value, bool) or value < 0:
+                raise UsageError(f"{name} must be an integer >= 0 (0: {zero}), got {value!r}")
         for name in THREAD_FIELDS:
             value = getattr(self, name)
             if not isinstance(value, int) or isinstance(value, bool) or value < 0:
@@ -223,6 +238,9 @@ class Config:
         for name in ("checkpoint_every", "ent_coef", "icm_eta"):
             _check_float(name, getattr(self, name), low=0.0)
         _check_float("icm_beta", self.icm_beta, low=0.0, high=1.0)
+        _check_float("lr_end", self.lr_end, low=0.0, high=1.0)
+        if self.lr_end == 1.0:
+            raise UsageError("lr_end must be below 1 (1 is no annealing: --no-anneal-lr)")
         _check_float("log_std_init", self.log_std_init)
         for name in ("max_grad_norm", "target_kl"):
             if getattr(self, name) is not None:
@@ -290,6 +308,12 @@ PRESETS: dict[str, Config] = {
 PRESETS["solve-randomized"] = dataclasses.replace(
     PRESETS["solve"], env_kwargs={k: list(v) for k, v in STUDY_RANGES.items()}
 )
+# The candidate for the 5-minute goal (issue 28): the solve preset with its learning rates
+# annealed over the first 3M steps to a tenth, then held there. On the tuning seeds 100-105,
+# screened to 3M steps, its validation average reached 300 on 4 of 6 (median first crossing
+# 2.38M steps), the solve preset's on 2 of 4 of the same seeds, and the same schedule over
+# 2M steps on 2 of 6 (docs/runs.md, "The learning-rate schedule"). Not yet run on fresh seeds.
+PRESETS["solve-quick"] = dataclasses.replace(PRESETS["solve"], anneal_steps=3_000_000, lr_end=0.1)
 # The shipped ``ppo-icm`` walker's settings: the solve preset with Pathak et al.'s curiosity
 # module (encoder, inverse and forward model) at eta 0.001 (sweeps/icm_eta.yaml: at the study's
 # eta 0.1 the bonus on standardized observations is 30-60 % of the env reward per step). Chosen

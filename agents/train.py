@@ -225,7 +225,7 @@ class Run:
         )  # fmt: skip
         # 4. K epochs of minibatch PPO updates.
         if cfg.anneal_lr:
-            agent.set_learning_rates(cfg, 1.0 - self.updates / cfg.num_updates)
+            agent.set_learning_rates(cfg, cfg.lr_fraction(self.updates))
         stats = ppo_update(
             cfg, agent.actor, agent.critic, agent.actor_opt, agent.critic_opt,
             buf.batch(adv, ret), self.rng.minibatch, agent.icm, agent.icm_opt,

@@ -2,6 +2,7 @@
 
 import csv
 import json
+import math
 import statistics
 import time
 
@@ -255,6 +256,18 @@ def test_anneal_lr_decays_every_learning_rate_linearly(tmp_path):
         ("icm_opt", cfg.icm_lr),
     ):
         assert payload[opt]["param_groups"][0]["lr"] == pytest.approx(lr / 4), opt
+
+
+def test_anneal_steps_and_lr_end_shape_the_decay():
+    cfg = _cfg(total_steps=8192, anneal_lr=True)  # 8 updates of 1024
+    # The default decays over every planned update to 0, as it always has.
+    assert [cfg.lr_fraction(u) for u in range(8)] == [1.0 - u / 8 for u in range(8)]
+    short = cfg.replace(anneal_steps=4096, lr_end=0.25)  # over 4 updates, then held
+    assert [short.lr_fraction(u) for u in (0, 2, 4, 7)] == pytest.approx([1.0, 0.625, 0.25, 0.25])
+    assert cfg.replace(anneal_lr=False, lr_end=0.25).lr_fraction(5) == 1.0
+    for bad in ({"lr_end": 1.0}, {"lr_end": -0.1}, {"anneal_steps": -1}, {"lr_end": math.nan}):
+        with pytest.raises(UsageError, match=next(iter(bad))):
+            cfg.replace(**bad).validate()
 
 
 def test_same_seed_same_result_other_seed_differs(tmp_path):
