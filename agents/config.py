@@ -185,7 +185,7 @@ class Config:
         if not self.anneal_lr:
             return 1.0
         planned = math.ceil(self.anneal_steps / self.batch_size) or self.num_updates
-        return 1.0 - (1.0 - self.lr_end) * min(1.0, updates / planned)
+        return self.lr_end + (1.0 - self.lr_end) * (1.0 - min(1.0, updates / planned))
 
     def validate(self) -> Config:
         """Raise UsageError on inconsistent values; return self for chaining."""
@@ -312,7 +312,11 @@ PRESETS["solve-randomized"] = dataclasses.replace(
 # annealed over the first 3M steps to a tenth, then held there. On the tuning seeds 100-105,
 # screened to 3M steps, its validation average reached 300 on 4 of 6 (median first crossing
 # 2.38M steps), the solve preset's on 2 of 4 of the same seeds, and the same schedule over
-# 2M steps on 2 of 6 (docs/runs.md, "The learning-rate schedule"). Not yet run on fresh seeds.
+# 2M steps on 2 of 6 (docs/runs.md, "The learning-rate schedule"). The solve preset's ten fresh
+# seeds crossed as early (median 2.38M), and on seeds 610-611 of the harness the two split one
+# each way: "not slower", not shown faster. Its three harness seeds (610-612) solved, median
+# 3.7 min (benchmarks/RESULTS.md); not yet run on ten fresh seeds
+# (sweeps/solve_quick_fresh_seeds.yaml).
 PRESETS["solve-quick"] = dataclasses.replace(PRESETS["solve"], anneal_steps=3_000_000, lr_end=0.1)
 # The shipped ``ppo-icm`` walker's settings: the solve preset with Pathak et al.'s curiosity
 # module (encoder, inverse and forward model) at eta 0.001 (sweeps/icm_eta.yaml: at the study's

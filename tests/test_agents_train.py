@@ -527,6 +527,12 @@ def test_the_randomized_preset_is_the_solve_preset_on_the_study_ranges():
     assert get_preset("solve-randomized").env_kwargs
 
 
+def test_the_quick_preset_is_the_solve_preset_annealed_over_3m_steps_to_a_tenth():
+    quick = get_preset("solve-quick").validate()
+    assert quick.replace(anneal_steps=0, lr_end=0.0) == get_preset("solve")
+    assert quick.lr_fraction(733) == 0.1 and quick.lr_fraction(366) == pytest.approx(0.5505, 1e-3)
+
+
 def test_evaluation_splits_each_return_into_its_reward_terms():
     from agents.evaluate import evaluate
 
