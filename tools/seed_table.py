@@ -30,8 +30,9 @@ from pathlib import Path
 from agents.checkpoint import BEST_NAME, CHECKPOINT_NAME, export_policy
 from agents.config import SPLIT_SEEDS
 from agents.errors import UsageError
-from agents.evaluate import evaluate
+from agents.evaluate import SOLVED_SCORE, evaluate
 from agents.plot import read_columns
+from agents.run_log import VALIDATION_CSV
 from agents.sweep.summary import cumulative_time
 
 TEST_JSON = "test.eval.json"
@@ -61,12 +62,12 @@ def row(run: Path, episodes: int) -> dict:
     ups = read_columns(run / "updates.csv")
     out["minutes"] = float(cumulative_time(ups["time_s"])[-1]) / 60
     out["steps"] = int(ups["global_step"][-1])
-    with open(run / "validation.csv", newline="") as f:
+    with open(run / VALIDATION_CSV, newline="") as f:
         vals = list(csv.DictReader(f))
     best = [r for r in vals if r["best"] == "1"][-1]  # the run's own choice, best.pt
     out["validation"] = float(best["average"])
     out["best_step"] = int(best["global_step"])
-    out["validations_300"] = sum(float(r["average"]) >= 300 for r in vals)
+    out["validations_300"] = sum(float(r["average"]) >= SOLVED_SCORE for r in vals)
     out["validations"] = len(vals)
     # Runs from before the clock left the validations out (their validation.csv has no seconds).
     out["clock_with_validations"] = "seconds" not in vals[0]

@@ -27,12 +27,13 @@ import statistics
 from collections import defaultdict
 from pathlib import Path
 
-THRESHOLD = 300.0
+from agents.evaluate import SOLVED_SCORE
+from agents.run_log import VALIDATION_CSV
 
 
 def read_validations(run: Path, up_to: float = math.inf) -> list[tuple[int, float]]:
     """(env steps, validation average) of every validation of ``run`` up to ``up_to`` steps."""
-    path = run / "validation.csv"
+    path = run / VALIDATION_CSV
     if not path.is_file():
         raise SystemExit(f"{run}: no validation.csv (was it trained with --validate-every?)")
     with path.open(newline="") as f:
@@ -42,7 +43,7 @@ def read_validations(run: Path, up_to: float = math.inf) -> list[tuple[int, floa
 
 def first_crossing(validations: list[tuple[int, float]]) -> int | None:
     """Env steps of the first validation average at or above 300; None if none."""
-    return next((step for step, avg in validations if avg >= THRESHOLD), None)
+    return next((step for step, avg in validations if avg >= SOLVED_SCORE), None)
 
 
 def average_at(validations: list[tuple[int, float]], step: float) -> float | None:
