@@ -315,8 +315,11 @@ PRESETS["solve-randomized"] = dataclasses.replace(
 # 2M steps on 2 of 6 (docs/runs.md, "The learning-rate schedule"). The solve preset's ten fresh
 # seeds crossed as early (median 2.38M), and on seeds 610-611 of the harness the two split one
 # each way: "not slower", not shown faster. Its three harness seeds (610-612) solved, median
-# 3.7 min (benchmarks/RESULTS.md); not yet run on ten fresh seeds
-# (sweeps/solve_quick_fresh_seeds.yaml).
+# 3.7 min (benchmarks/RESULTS.md). On ten fresh seeds (520-529,
+# sweeps/solve_quick_fresh_seeds.yaml) it solved 8 (the two short at 296.1 and 297.6, each
+# falling in 1 of 100), against the solve preset's 10 of 10, and its validation first
+# reached 300 later (median 3.63M steps against 2.38M): it stays a candidate, not the
+# recommended preset.
 PRESETS["solve-quick"] = dataclasses.replace(PRESETS["solve"], anneal_steps=3_000_000, lr_end=0.1)
 # The shipped ``ppo-icm`` walker's settings: the solve preset with Pathak et al.'s curiosity
 # module (encoder, inverse and forward model) at eta 0.001 (sweeps/icm_eta.yaml: at the study's

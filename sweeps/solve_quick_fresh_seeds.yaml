@@ -6,7 +6,8 @@
 # episodes:
 #
 #   python -m agents sweep sweeps/solve_quick_fresh_seeds.yaml --out runs/sweeps/solve_quick_fresh_seeds
-#   python -m tools.seed_table runs/sweeps/solve_quick_fresh_seeds --keep docs/solve/sweeps/solve_quick_fresh_seeds
+#   python -m tools.seed_table runs/sweeps/solve_quick_fresh_seeds --keep docs/solve/sweeps/solve_quick_fresh_seeds \
+#       --out docs/solve/sweeps/solve_quick_fresh_seeds/table.md
 name: solve_quick_fresh_seeds
 base:
   preset: solve-quick

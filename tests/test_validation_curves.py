@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from tools.validation_curves import main, median_crossing
+from tools.validation_curves import main, median_crossing, setting_of
 
 
 def _run(root, name, averages, every=250_000):
@@ -50,3 +50,10 @@ def test_a_run_without_validations_is_named(tmp_path):
     (tmp_path / "bare").mkdir()
     with pytest.raises(SystemExit, match="bare: no validation.csv"):
         main([str(tmp_path / "bare")])
+
+
+def test_a_sweeps_trials_are_grouped_by_sweep_and_their_other_values(tmp_path):
+    runs = tmp_path / "solve_fresh_seeds" / "runs"
+    assert setting_of(runs / "fcfc8_00000_seed=500") == "solve_fresh_seeds"
+    assert setting_of(runs / "a1b2c_00003_gamma=0.99_seed=1") == "solve_fresh_seeds gamma=0.99"
+    assert setting_of(tmp_path / "anneal3M-end0.1-seed101") == "anneal3M-end0.1"

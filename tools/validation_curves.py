@@ -5,10 +5,11 @@ For each run directory (``python -m agents train ... --validate-every N``), read
 ``validate_every`` env steps) and print one markdown row: the run, how far it was read, its
 average at each of ``--at`` env steps (the validation nearest to it; blank past the run's
 last), the first validation at 300 or more, and the best. Runs named ``SETTING-seedS`` are
-grouped by setting; a second table gives each setting's seeds that got to 300 and the median
-of their first 300 (a seed that never got there counts as later than any that did). A first
-validation 300 is a crossing, not a solved walker: the test episodes confirm one
-(``benchmarks/solve_time.py``); this table only screens settings, on validation episodes.
+grouped by setting, a sweep's trials by sweep (and their other searched values); a second
+table gives each setting's seeds that got to 300 and the median of their first 300 (a seed
+that never got there counts as later than any that did). A first validation 300 is a
+crossing, not a solved walker: the test episodes confirm one (``benchmarks/solve_time.py``);
+this table only screens settings, on validation episodes.
 
     python -m tools.validation_curves RUN [RUN ...] [--at 1e6 2e6 3e6] [--up-to 3e6]
         [--out TABLE.md]
@@ -55,8 +56,18 @@ def average_at(validations: list[tuple[int, float]], step: float) -> float | Non
     return average if abs(nearest - step) <= interval / 2 else None
 
 
+# A sweep's trial folder, SWEEP/runs/ID_INDEX_KEY=VALUE..._seed=S (agents.sweep.run.trial_name).
+_TRIAL_PREFIX = re.compile(r"^[0-9a-f]{5}_\d{5}_?")
+_TRIAL_SEED = re.compile(r"_?seed=\d+")
+
+
 def setting_of(run: Path) -> str:
-    """``anneal3M-seed101`` -> ``anneal3M``: the run's name without its seed."""
+    """The run's name without its seed: ``anneal3M-seed101`` -> ``anneal3M``; a sweep's
+    trial ``solve_fresh_seeds/runs/fcfc8_00000_seed=500`` -> ``solve_fresh_seeds`` (with
+    its other searched values, if any, after the sweep's name)."""
+    if _TRIAL_PREFIX.match(run.name) and run.parent.name == "runs":
+        rest = _TRIAL_SEED.sub("", _TRIAL_PREFIX.sub("", run.name))
+        return run.parent.parent.name + (f" {rest}" if rest else "")
     return re.sub(r"-seed\d+$", "", run.name)
 
 
