@@ -236,6 +236,12 @@ def test_the_randomization_study_tables_its_walkers_and_resumes(tmp_path, monkey
     randomization.main()  # a second run reads them back
     assert [f.stat().st_mtime_ns for f in files] == stamps
     assert capsys.readouterr().out == out
+    # The validation episodes are other episodes: played again, not read back.
+    monkeypatch.setattr(sys, "argv", [*argv, "--out", str(tmp_path), "--split", "validation"])
+    randomization.main()
+    assert "2 validation episodes (seed 2000)" in capsys.readouterr().out
+    slippery = json.loads((tmp_path / "ppo-on-slippery-ground.eval.json").read_text())
+    assert slippery["seed"] == 2000
 
 
 def test_a_knob_leaves_the_seeds_course_and_push_as_they_are():

@@ -1,7 +1,8 @@
 """Do walkers trained on randomized walkers cross to Box2D and to perturbed walkers better?
 
 Each walker (a run directory, checkpoint or shipped name) plays its deterministic policy on the
-test episodes (seed 1000; nothing in the study was chosen on them) of:
+test episodes (seed 1000; nothing in the study was chosen on them), or with ``--split
+validation`` on the validation episodes (seed 2000: the ones to choose ranges on), of:
 
 * ``PlanarBiped-v1``, the default id, plain;
 * Box2D's ``BipedalWalker-v3``;
@@ -17,7 +18,7 @@ randomized walkers keep >= 97 % of their score on Box2D, and lose less than the 
 every perturbation, at no more than 1.5x the plain walkers' training steps.
 
     python -m comparison.studies.randomization --plain RUN ... --randomized RUN ...
-        [--episodes 200] [--out DIR]
+        [--episodes 200] [--split test|validation] [--out DIR]
 
 Each evaluation is written to ``DIR/<walker>-on-<env>.eval.json`` as it finishes (``agents
 evaluate --json``'s format) and read back instead of rerun, so a killed study resumes; within
@@ -53,18 +54,22 @@ def walker_name(walker: str) -> str:
     return Path(walker).name.removesuffix(".pt")
 
 
-def evaluation(walker: str, env: tuple[str, str, dict], episodes: int, out: Path) -> dict:
-    """``walker`` on ``env``'s test episodes, from ``out`` when evaluated before."""
+def evaluation(
+    walker: str, env: tuple[str, str, dict], episodes: int, out: Path, seed: int
+) -> dict:
+    """``walker`` on ``env``'s episodes from ``seed`` on, from ``out`` when evaluated before."""
     short, env_id, env_kwargs = env
     path = out / f"{walker_name(walker)}-on-{short}.eval.json"
     if path.exists():
         saved = json.loads(path.read_text())
-        same = (saved["env_id"], saved["episodes"]) == (env_id, episodes)
+        same = (saved["env_id"], saved["episodes"], saved["seed"]) == (env_id, episodes, seed)
         if same and saved.get("env_kwargs", {}) == env_kwargs:
             return saved
     from agents.evaluate import evaluate
 
-    evaluate(walker, episodes, env_id=env_id, env_kwargs=env_kwargs or None, json_out=path)
+    evaluate(
+        walker, episodes, seed=seed, env_id=env_id, env_kwargs=env_kwargs or None, json_out=path
+    )
     return json.loads(path.read_text())
 
 
@@ -130,17 +135,21 @@ def main() -> None:
     parser.add_argument("--plain", nargs="+", default=[], help="walkers trained without it")
     parser.add_argument("--randomized", nargs="+", default=[], help="walkers trained with it")
     parser.add_argument("--episodes", type=int, default=200)
+    parser.add_argument(
+        "--split", choices=sorted(SPLIT_SEEDS), default="test", help="whose episodes to play"
+    )
     parser.add_argument("--out", default="docs/randomization/evals", help="evaluations' folder")
     args = parser.parse_args()
+    seed = SPLIT_SEEDS[args.split]
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     groups = {"plain": args.plain, "randomized": args.randomized}
     groups = {g: ws for g, ws in groups.items() if ws}
-    print(f"{args.episodes} test episodes (seed {SPLIT_SEEDS['test']}), deterministic policies")
+    print(f"{args.episodes} {args.split} episodes (seed {seed}), deterministic policies")
     results: dict[str, dict[str, dict]] = {}
     for walkers in groups.values():
         for w in walkers:
-            results[w] = {env[0]: evaluation(w, env, args.episodes, out) for env in ENVS}
+            results[w] = {env[0]: evaluation(w, env, args.episodes, out, seed) for env in ENVS}
     print("\n".join(summarize(groups, results)))
 
 
