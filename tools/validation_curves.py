@@ -21,7 +21,6 @@ points compare over the same budget.
 from __future__ import annotations
 
 import argparse
-import csv
 import math
 import re
 import statistics
@@ -29,6 +28,7 @@ from collections import defaultdict
 from pathlib import Path
 
 from agents.evaluate import SOLVED_SCORE
+from agents.plot import read_columns
 from agents.run_log import VALIDATION_CSV
 
 
@@ -37,8 +37,10 @@ def read_validations(run: Path, up_to: float = math.inf) -> list[tuple[int, floa
     path = run / VALIDATION_CSV
     if not path.is_file():
         raise SystemExit(f"{run}: no validation.csv (was it trained with --validate-every?)")
-    with path.open(newline="") as f:
-        rows = [(int(r["global_step"]), float(r["average"])) for r in csv.DictReader(f)]
+    cols = read_columns(path)
+    if not cols:
+        return []
+    rows = zip(cols["global_step"].astype(int).tolist(), cols["average"].tolist(), strict=True)
     return [(step, avg) for step, avg in rows if step <= up_to]
 
 
