@@ -47,7 +47,7 @@ from agents.ppo import explained_variance, ppo_update
 from agents.reward_scale import RewardScaler
 from agents.rollout import RolloutBuffer, RolloutCollector
 from agents.run_log import EPISODE_FIELDS, UPDATE_FIELDS, VALIDATION_CSV, RunLog
-from agents.threads import pick_threads
+from agents.threads import INFERENCE_TORCH_THREADS, pick_threads, using_torch_threads
 from agents.validation import Validation
 from agents.vecenv import (
     check_spaces,
@@ -203,8 +203,10 @@ class Run:
                 "total_steps to train on"
             )
         cfg, agent, buf = self.cfg, self.agent, self.buffer
-        # 1. Rollout: T vector steps with batched inference.
-        episodes = self.collector.collect(buf, self.global_step)
+        # 1. Rollout: T vector steps with batched inference (on one torch thread: see
+        # INFERENCE_TORCH_THREADS).
+        with using_torch_threads(INFERENCE_TORCH_THREADS):
+            episodes = self.collector.collect(buf, self.global_step)
         self.global_step += cfg.batch_size
         self.recent.extend(ep.ret for ep in episodes)
         self._log.episodes(episodes, time.monotonic() - self._clock)
@@ -262,7 +264,8 @@ class Run:
         the best so far; returns the ``validation.csv`` row."""
         assert self.validation is not None, "the run does not validate (validate_every = 0)"
         began = time.monotonic()
-        result = self.validation.play(self.agent.actor, self.agent.normalizer).summary()
+        with using_torch_threads(INFERENCE_TORCH_THREADS):
+            result = self.validation.play(self.agent.actor, self.agent.normalizer).summary()
         best = self.validation.record(self.global_step, result["average"])
         seconds = time.monotonic() - began
         self._clock += seconds  # the run's clock (time_s) counts training, as solve_time's does

@@ -18,7 +18,7 @@ from agents.errors import CheckpointError, UsageError
 from agents.networks import Actor, Critic
 from agents.normalizer import RunningNormalizer
 from agents.rollout import RolloutBuffer, RolloutCollector
-from agents.train import train
+from agents.train import Run, train
 from agents.vecenv import NATIVE_VECTOR_ENTRY_POINT, make_vector_env, register_envs
 from bipedal_mj.vector import PlanarBipedVectorEnv
 
@@ -281,7 +281,6 @@ def test_same_seed_same_result_other_seed_differs(tmp_path):
 
 
 def test_init_from_starts_from_another_runs_networks(tmp_path):
-    from agents.train import Run
 
     train(_cfg(total_steps=2048, seed=3), tmp_path / "first", progress=False)
     first = load_checkpoint(tmp_path / "first")
@@ -485,8 +484,6 @@ def test_training_takes_env_kwargs_and_evaluation_the_plain_env(tmp_path, capsys
     assert main([*argv, "--env-kwargs", kwargs]) == 0
     config = json.loads((out / "config.json").read_text())
     assert config["env_kwargs"] == json.loads(kwargs)
-    from agents.train import Run
-
     with Run(_cfg(env_kwargs=json.loads(kwargs)), tmp_path) as run:  # the envs it trains on
         ranges = set(run.envs.unwrapped.physics._domain.ranges.ranges)
     assert ranges == {("friction_scale", (0.7, 1.3)), ("body_mass_scale", (0.9, 1.1))}
@@ -545,7 +542,6 @@ def test_evaluation_splits_each_return_into_its_reward_terms():
 
 def test_a_preset_picks_its_threads_from_the_machine_and_says_so(monkeypatch, tmp_path):
     from agents.threads import pick_threads
-    from agents.train import Run
 
     monkeypatch.setenv("OMP_NUM_THREADS", "3")  # as Ray sets it for a trial of 3 CPUs
     assert pick_threads(0, 0, num_envs=32)[:2] == (3, 3)
@@ -555,7 +551,7 @@ def test_a_preset_picks_its_threads_from_the_machine_and_says_so(monkeypatch, tm
     with Run(_cfg(env_threads=0, torch_threads=0), tmp_path, log=said.append) as run:
         assert run.envs.unwrapped.physics.nthread == 3 and torch.get_num_threads() == 3
     torch.set_num_threads(1)  # as the other tests run
-    assert said[0] == "3 cores: env threads 3 (picked), torch threads 3 (picked)"
+    assert said[0] == "3 cores: env threads 3 (picked), torch threads 3 (picked), 1 in rollouts"
     assert json.loads((tmp_path / "config.json").read_text())["env_threads"] == 0
 
 
@@ -565,3 +561,30 @@ def test_reward_terms_of_envs_that_all_ended_together_come_from_their_final_info
     done = np.array([True, True])
     info = {"x_position": np.zeros(2), "final_info": {"reward_ctrl": np.array([-1.0, -2.0])}}
     np.testing.assert_array_equal(step_terms(info, ["reward_ctrl"], done), [[-1.0], [-2.0]])
+
+
+def test_rollouts_and_validation_infer_on_one_torch_thread_and_updates_on_the_runs(
+    monkeypatch, tmp_path
+):
+    # A second torch thread at the rollout's 32-row batches only takes the env threads' core.
+    import agents.train as train_module
+
+    seen: dict[str, int] = {}
+
+    def noting(name, fn):
+        def wrapper(*args, **kwargs):
+            seen[name] = torch.get_num_threads()
+            return fn(*args, **kwargs)
+
+        return wrapper
+
+    monkeypatch.setattr(train_module, "ppo_update", noting("update", train_module.ppo_update))
+    cfg = _cfg(total_steps=1024, torch_threads=2, validate_every=1024, validate_episodes=2)
+    with Run.start(cfg, tmp_path) as run:
+        run.collector.collect = noting("rollout", run.collector.collect)
+        run.validation.play = noting("validation", run.validation.play)
+        run.step()
+        run.validate()
+        assert torch.get_num_threads() == 2  # the run's, between the phases
+    torch.set_num_threads(1)  # as the other tests run
+    assert seen == {"rollout": 1, "update": 2, "validation": 1}
