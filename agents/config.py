@@ -152,6 +152,12 @@ class Config:
     only: logged returns, evaluation and scores stay the env's rewards."""
     reward_clip: float = 10.0
     """Scaled rewards are clipped to [-reward_clip, reward_clip] (``normalize_rewards``)."""
+    fall_reward: float | None = None
+    """The learner's reward for a step on which the walker fell, in place of the env's (Box2D's
+    -100), before any reward scaling: a smaller fall cost keeps a learner on hardcore courses
+    trying obstacles instead of standing still (TD3-FORK's walker trained with -5 and its other
+    rewards x5, a factor reward scaling divides out). None = the env's. Training only: logged
+    returns, evaluation and scores stay the env's rewards."""
 
     # --- curiosity (algo = ppo-icm) ------------------------------------------------------------
     icm_variant: str = "forward"
@@ -245,6 +251,8 @@ class Config:
         for name in ("max_grad_norm", "target_kl"):
             if getattr(self, name) is not None:
                 _check_float(name, getattr(self, name), low=0.0, open_low=True)
+        if self.fall_reward is not None:
+            _check_float("fall_reward", self.fall_reward)
         for name in ("actor_hidden", "critic_hidden", "icm_hidden"):
             widths = getattr(self, name)
             if not widths or not all(isinstance(w, int) and w > 0 for w in widths):

@@ -20,7 +20,8 @@ class RolloutBuffer:
 
     Per transition it keeps what the study's buffer keeps (state, action, reward, old mu,
     old log sigma) plus what GAE and curiosity need (value, bootstrap value, done flags,
-    true next state).  Observations are stored standardized, exactly as the networks saw them.
+    true next state) and whether a step ended in a fall (``Config.fall_reward``).
+    Observations are stored standardized, exactly as the networks saw them.
     """
 
     def __init__(self, num_steps: int, num_envs: int, obs_dim: int, act_dim: int) -> None:
@@ -35,6 +36,7 @@ class RolloutBuffer:
         self.next_values = np.zeros((t, n), np.float32)  # V(true next state), see compute_gae
         self.terminated = np.zeros((t, n), bool)
         self.truncated = np.zeros((t, n), bool)
+        self.fallen = np.zeros((t, n), bool)  # the step ended its episode in a fall
         # Views share memory: writing a torch row writes the numpy array and vice versa.
         self.t_obs = torch.from_numpy(self.obs)
         self.t_actions = torch.from_numpy(self.actions)
@@ -152,6 +154,7 @@ class RolloutCollector:
             buf.rewards[t] = reward
             buf.terminated[t] = term
             buf.truncated[t] = trunc
+            buf.fallen[t] = False
             self.normalizer.update(next_raw)
             buf.next_obs[t] = self.normalizer.normalize(next_raw)
             self.ep_return += reward
@@ -167,6 +170,7 @@ class RolloutCollector:
                     boot[t, cut] = self.critic(torch.from_numpy(buf.next_obs[t, cut])).numpy()
                 for i in idx:
                     self.episodes += 1
+                    buf.fallen[t, i] = fell(info, int(i), float(reward[i]), bool(term[i]))
                     finished.append(
                         Episode(
                             episode=self.episodes,
@@ -174,7 +178,7 @@ class RolloutCollector:
                             env_index=int(i),
                             ret=float(self.ep_return[i]),
                             length=int(self.ep_length[i]),
-                            fallen=fell(info, int(i), float(reward[i]), bool(term[i])),
+                            fallen=bool(buf.fallen[t, i]),
                             terminated=bool(term[i]),
                         )
                     )

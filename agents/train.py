@@ -210,9 +210,11 @@ class Run:
         self.global_step += cfg.batch_size
         self.recent.extend(ep.ret for ep in episodes)
         self._log.episodes(episodes, time.monotonic() - self._clock)
-        # 2. The learner's rewards: the env's, scaled if asked, plus curiosity's intrinsic
-        # reward (in its own units, after the scaling) before GAE.
+        # 2. The learner's rewards: the env's, with its own fall reward if asked, scaled if
+        # asked, plus curiosity's intrinsic reward (in its own units, after the scaling).
         rewards, intrinsic = buf.rewards, 0.0
+        if cfg.fall_reward is not None:
+            rewards = np.where(buf.fallen, np.float32(cfg.fall_reward), rewards)
         if self.reward_scaler is not None:
             rewards = self.reward_scaler.scale(rewards, buf.terminated | buf.truncated)
         if agent.icm is not None:

@@ -101,6 +101,8 @@ class PlanarBipedEnv(TaskEnv, gym.Env):
     | ``ctrl_cost_weight`` | ``0.028`` | cost per unit of \\|action\\|, per step (0.00035 * 80) |
     | ``fall_penalty`` | ``-100.0`` | reward of the step that falls |
     | ``terrain_roughness`` | ``1.0`` | grass bumpiness; 1 is Box2D's, 0 flat |
+    | ``obstacle_rate`` | ``1.0`` | hardcore: the chance a grass stretch ends in an obstacle; |
+    |  |  | 1 is Box2D's course, lower for a curriculum |
     | ``frame_skip`` | ``4`` | MuJoCo steps per control step (50 control steps a second; v0: 5) |
     | ``contact_flag`` | ``"box2d"`` | ``"box2d"``: Box2D's listener (on within a landing's step, |
     |  |  | off when any contact ends); ``"touching"``: touched at the step's start |

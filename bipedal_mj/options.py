@@ -45,6 +45,7 @@ class TaskOptions:
     ctrl_cost_weight: float = RewardWeights.ctrl
     fall_penalty: float = RewardWeights.fall
     terrain_roughness: float = 1.0
+    obstacle_rate: float = 1.0
     frame_skip: int = FRAME_SKIP
     contact_flag: str = "box2d"
     toi_landing: bool = False
@@ -66,6 +67,11 @@ class TaskOptions:
             check_number(name, getattr(self, name))
         check_number("fall_penalty", self.fall_penalty)
         check_number("terrain_roughness", self.terrain_roughness, low=0.0)
+        check_number("obstacle_rate", self.obstacle_rate, low=0.0)
+        if self.obstacle_rate > 1.0:
+            raise ValueError(f"obstacle_rate must be <= 1, got {self.obstacle_rate!r}")
+        if self.obstacle_rate != 1.0 and not self.hardcore:
+            raise ValueError("obstacle_rate is the hardcore courses' knob: give hardcore=True")
         check_int("frame_skip", self.frame_skip, low=1)
         check_bool("toi_landing", self.toi_landing)
         if self.start not in STARTS:

@@ -91,21 +91,32 @@ def terrain_from(value: Terrain | dict, what: str = "terrain") -> Terrain:
 
 
 def draw_reset(
-    np_random: np.random.Generator, hardcore: bool = False, roughness: float = 1.0
+    np_random: np.random.Generator,
+    hardcore: bool = False,
+    roughness: float = 1.0,
+    obstacle_rate: float = 1.0,
 ) -> tuple[Terrain, float]:
     """Box2D's reset's draws from ``np_random``, in its order: the course, then the horizontal
     push on the hull."""
-    course = generate_terrain(np_random, hardcore, roughness)
+    course = generate_terrain(np_random, hardcore, roughness, obstacle_rate)
     return course, float(np_random.uniform(-INITIAL_RANDOM, INITIAL_RANDOM))
 
 
 def generate_terrain(
-    np_random: np.random.Generator, hardcore: bool = False, roughness: float = 1.0
+    np_random: np.random.Generator,
+    hardcore: bool = False,
+    roughness: float = 1.0,
+    obstacle_rate: float = 1.0,
 ) -> Terrain:
     """Draw a course from ``np_random`` exactly as Box2D does, then Box2D's cloud draws.
 
     ``roughness`` scales the grass's random slope changes: 1.0 is Box2D's, 0.0 flat ground. The
     draws are the same whatever it is, so the obstacles and the initial push stay the same.
+
+    ``obstacle_rate`` (hardcore courses) is the chance that a grass stretch ends in an obstacle
+    (a stump, stairs or a pit): 1.0 is Box2D's course, where every one does, 0.0 a course of
+    grass stretches. Below 1 each stretch's end draws one more uniform, so such a course is
+    not Box2D's course of that seed with obstacles left out.
     """
     state = GRASS
     velocity = 0.0
@@ -171,7 +182,11 @@ def generate_terrain(
         counter -= 1
         if counter == 0:
             counter = np_random.integers(TERRAIN_GRASS // 2, TERRAIN_GRASS)
-            if state == GRASS and hardcore:
+            if (
+                state == GRASS
+                and hardcore
+                and (obstacle_rate >= 1.0 or np_random.random() < obstacle_rate)
+            ):
                 state = np_random.integers(1, _N_STATES)
                 oneshot = True
             else:

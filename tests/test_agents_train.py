@@ -588,3 +588,29 @@ def test_rollouts_and_validation_infer_on_one_torch_thread_and_updates_on_the_ru
         assert torch.get_num_threads() == 2  # the run's, between the phases
     torch.set_num_threads(1)  # as the other tests run
     assert seen == {"rollout": 1, "update": 2, "validation": 1}
+
+
+def test_fall_reward_replaces_the_envs_on_falling_steps_for_the_learner_only(monkeypatch, tmp_path):
+    import agents.train as train_module
+
+    learned, gae = [], train_module.compute_gae
+
+    def noting_gae(rewards, *args):
+        learned.append(np.array(rewards))
+        return gae(rewards, *args)
+
+    monkeypatch.setattr(train_module, "compute_gae", noting_gae)
+    with Run.start(_cfg(total_steps=1024, fall_reward=-5.0), tmp_path) as run:
+        run.step()
+        buf = run.buffer
+        assert buf.fallen.sum() > 0  # a fresh walker falls within 64 steps in some envs
+        assert np.array_equal(learned[0], np.where(buf.fallen, np.float32(-5.0), buf.rewards))
+        assert (buf.rewards[buf.fallen] == -100.0).all()  # the env's own, kept
+    with open(tmp_path / "episodes.csv", newline="") as f:
+        fallen = [float(r["return"]) for r in csv.DictReader(f) if r["fallen"] in ("1", "True")]
+    assert fallen and max(fallen) < -90  # logged: the env's returns, its -100 in them
+
+
+def test_fall_reward_must_be_a_finite_number():
+    with pytest.raises(UsageError, match="fall_reward must be a finite number"):
+        _cfg(fall_reward=float("nan")).validate()

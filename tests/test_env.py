@@ -382,6 +382,40 @@ def test_same_seed_same_course_as_box2d(hardcore):
         assert rng.bit_generator.state == box2d.np_random.bit_generator.state
 
 
+def test_obstacle_rate_thins_the_hardcore_courses_obstacles_and_one_is_box2ds():
+    def course(seed: int, rate: float) -> Terrain:
+        return generate_terrain(gym.utils.seeding.np_random(seed)[0], True, obstacle_rate=rate)
+
+    boxes = {rate: [len(course(seed, rate).boxes) for seed in range(20)] for rate in (0, 0.3, 1)}
+    assert boxes[0] == [0] * 20  # grass stretches only
+    assert 0 < sum(boxes[0.3]) < 0.6 * sum(boxes[1])
+    for seed in range(3):  # 1 is the default: Box2D's course, draw for draw
+        rng = gym.utils.seeding.np_random(seed)[0]
+        plain = generate_terrain(rng, True)
+        assert np.array_equal(course(seed, 1.0).y, plain.y)
+        assert np.array_equal(course(seed, 1.0).boxes, plain.boxes)
+    env = gym.make("PlanarBipedHardcore-v1", obstacle_rate=0.0)
+    env.reset(seed=4)
+    assert len(env.unwrapped.terrain.boxes) == 0
+    for _ in range(20):
+        obs, *_ = env.step(env.action_space.sample())
+    assert np.isfinite(obs).all()
+
+
+@pytest.mark.parametrize(
+    "kwargs, words",
+    [
+        ({"hardcore": True, "obstacle_rate": 1.5}, "obstacle_rate must be <= 1"),
+        ({"hardcore": True, "obstacle_rate": -0.1}, "obstacle_rate must be >= 0"),
+        ({"hardcore": True, "obstacle_rate": float("nan")}, "obstacle_rate must be a finite"),
+        ({"obstacle_rate": 0.5}, "give hardcore=True"),
+    ],
+)
+def test_a_bad_obstacle_rate_is_refused_by_name(kwargs, words):
+    with pytest.raises(ValueError, match=words):
+        make(**kwargs)
+
+
 @requires_box2d
 def test_start_matches_box2d_after_its_settling_step():
     box2d = gym.make("BipedalWalker-v3")
