@@ -68,9 +68,10 @@ class Config:
     num_envs: int = 16
     """Environments stepped together (Gymnasium vector API); inference is batched over them."""
     torch_threads: int = 0
-    """``torch.set_num_threads`` for the run; 0 = every core the run may use (``agents.threads``
-    says how that measured). Give 1 where other runs share the cores: torch's threads then wait
-    on each other (4x slower, measured)."""
+    """``torch.set_num_threads`` for the run's PPO updates (its rollouts and validation episodes
+    infer on ``agents.threads.INFERENCE_TORCH_THREADS``, 1); 0 = every core the run may use
+    (``agents.threads`` says how that measured). Give 1 where other runs share the cores:
+    torch's threads then wait on each other (4x slower, measured)."""
     env_threads: int = 0
     """Threads that step an env's native batched vector env (PlanarBiped-v1's), 1 = the
     training process's own; 0 = every core the run may use (``OMP_NUM_THREADS`` where set, as
@@ -155,9 +156,10 @@ class Config:
     fall_reward: float | None = None
     """The learner's reward for a step on which the walker fell, in place of the env's (Box2D's
     -100), before any reward scaling: a smaller fall cost keeps a learner on hardcore courses
-    trying obstacles instead of standing still (TD3-FORK's walker trained with -5 and its other
-    rewards x5, a factor reward scaling divides out). None = the env's. Training only: logged
-    returns, evaluation and scores stay the env's rewards."""
+    trying obstacles instead of standing still. TD3-FORK's walker trained with -5 for a fall and
+    its other rewards x5, which is -1 here with ``normalize_rewards`` (the scaling divides the x5
+    out). None = the env's. Training only: logged returns, evaluation and scores stay the env's
+    rewards."""
 
     # --- curiosity (algo = ppo-icm) ------------------------------------------------------------
     icm_variant: str = "forward"

@@ -13,10 +13,10 @@ import torch
 
 CGROUP_CPU_MAX = Path("/sys/fs/cgroup/cpu.max")  # cgroup v2: "<quota> <period>" or "max ..."
 # Torch threads for a run's rollouts and validation episodes: their inference runs on one
-# observation per env (32 rows), too small for a second thread to pay, and torch's second
-# OpenMP thread then takes the core the env's second thread steps on. On the idle 2-core box
-# the solve preset trained 1.24x as fast so (rollouts 112 against 191 ms an update), with the
-# same parameters bit for bit (benchmarks/RESULTS.md, 2026-12-24).
+# observation per env (32 rows in the solve preset), too small for a second thread to pay,
+# and torch's second OpenMP thread then takes the core the env's second thread steps on. On
+# the idle 2-core box the solve preset trained 1.24x as fast so (rollouts 112 against 191 ms
+# an update), with the same parameters bit for bit (benchmarks/RESULTS.md, 2026-12-24).
 INFERENCE_TORCH_THREADS = 1
 
 

@@ -32,6 +32,7 @@ import numpy as np
 import torch
 from tqdm import tqdm
 
+from agents import threads
 from agents.agent import Agent, architecture
 from agents.checkpoint import (
     BEST_NAME,
@@ -47,7 +48,7 @@ from agents.ppo import explained_variance, ppo_update
 from agents.reward_scale import RewardScaler
 from agents.rollout import RolloutBuffer, RolloutCollector
 from agents.run_log import EPISODE_FIELDS, UPDATE_FIELDS, VALIDATION_CSV, RunLog
-from agents.threads import INFERENCE_TORCH_THREADS, pick_threads, using_torch_threads
+from agents.threads import pick_threads, using_torch_threads
 from agents.validation import Validation
 from agents.vecenv import (
     check_spaces,
@@ -204,8 +205,8 @@ class Run:
             )
         cfg, agent, buf = self.cfg, self.agent, self.buffer
         # 1. Rollout: T vector steps with batched inference (on one torch thread: see
-        # INFERENCE_TORCH_THREADS).
-        with using_torch_threads(INFERENCE_TORCH_THREADS):
+        # threads.INFERENCE_TORCH_THREADS).
+        with using_torch_threads(threads.INFERENCE_TORCH_THREADS):
             episodes = self.collector.collect(buf, self.global_step)
         self.global_step += cfg.batch_size
         self.recent.extend(ep.ret for ep in episodes)
@@ -266,7 +267,7 @@ class Run:
         the best so far; returns the ``validation.csv`` row."""
         assert self.validation is not None, "the run does not validate (validate_every = 0)"
         began = time.monotonic()
-        with using_torch_threads(INFERENCE_TORCH_THREADS):
+        with using_torch_threads(threads.INFERENCE_TORCH_THREADS):
             result = self.validation.play(self.agent.actor, self.agent.normalizer).summary()
         best = self.validation.record(self.global_step, result["average"])
         seconds = time.monotonic() - began

@@ -23,7 +23,7 @@ import statistics
 import tempfile
 from pathlib import Path
 
-import agents.train
+from agents import threads
 from agents.config import Config, get_preset
 from agents.threads import INFERENCE_TORCH_THREADS, available_cpus, pick_threads
 
@@ -31,14 +31,14 @@ from agents.threads import INFERENCE_TORCH_THREADS, available_cpus, pick_threads
 def rate(cfg: Config, inference_threads: int) -> float:
     """Env steps per second of one training, its rollouts' inference on ``inference_threads``
     torch threads (the training loop's constant, set for this run and put back)."""
-    agents.train.INFERENCE_TORCH_THREADS = inference_threads
+    from agents.train import train
+
+    threads.INFERENCE_TORCH_THREADS = inference_threads
     try:
         with tempfile.TemporaryDirectory() as tmp:
-            summary = agents.train.train(
-                cfg, Path(tmp) / "run", progress=False, log=lambda _msg: None
-            )
+            summary = train(cfg, Path(tmp) / "run", progress=False, log=lambda _msg: None)
     finally:
-        agents.train.INFERENCE_TORCH_THREADS = INFERENCE_TORCH_THREADS
+        threads.INFERENCE_TORCH_THREADS = INFERENCE_TORCH_THREADS
     return summary["global_step"] / summary["train_seconds"]
 
 
@@ -56,9 +56,9 @@ def main() -> None:
         init_from=args.init_from,
     )  # fmt: skip
     pairs = sorted({(e, t) for e in (1, cores) for t in (1, cores)}) + [(0, 0)]
-    env, torch, _ = pick_threads(0, 0, base.num_envs)
+    env, learner, _ = pick_threads(0, 0, base.num_envs)
     # (env threads, torch threads, the rollouts' torch threads): one, and the run's (as before).
-    runs = [(e, t, i) for e, t in pairs for i in sorted({INFERENCE_TORCH_THREADS, t or torch})]
+    runs = [(e, t, i) for e, t in pairs for i in sorted({INFERENCE_TORCH_THREADS, t or learner})]
     rates: dict[tuple[int, int, int], list[float]] = {run: [] for run in runs}
     origin = f", from {args.init_from}" if args.init_from else ""
     print(
@@ -78,13 +78,14 @@ def main() -> None:
     for run, value in medians.items():
         print(f"median {label(*run)}: {value:8.0f} env steps/s")
     picked = (0, 0, INFERENCE_TORCH_THREADS)
+    # The fastest of every run, the rollouts on the run's threads included (no flag sets them).
     fastest = max((v, run) for run, v in medians.items() if run[0] != 0)
     print(
-        f"picked (env {env}, torch {torch}, rollouts {INFERENCE_TORCH_THREADS}) / fastest "
+        f"picked (env {env}, torch {learner}, rollouts {INFERENCE_TORCH_THREADS}) / fastest "
         f"({label(*fastest[1])}): {medians[picked] / fastest[0]:.2f}x (target >= 0.95)"
     )
     for e, t in pairs:
-        run_threads = t or torch
+        run_threads = t or learner
         if run_threads != INFERENCE_TORCH_THREADS:
             one = medians[(e, t, INFERENCE_TORCH_THREADS)]
             print(

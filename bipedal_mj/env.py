@@ -25,7 +25,8 @@ class PlanarBipedEnv(TaskEnv, gym.Env):
 
     A planar hull with two legs of two segments each walks along a procedural course. Code
     written for Gymnasium's Box2D ``BipedalWalker-v3`` runs on it unchanged; the same seed gives
-    the same course and the same initial push as there. It pickles and deep-copies: the copy
+    the same course and the same initial push as there (at the default ``terrain_roughness``
+    and ``obstacle_rate``). It pickles and deep-copies: the copy
     goes on exactly where the original stands (walker, course, generator; it makes its own
     renderer).
 

@@ -281,7 +281,6 @@ def test_same_seed_same_result_other_seed_differs(tmp_path):
 
 
 def test_init_from_starts_from_another_runs_networks(tmp_path):
-
     train(_cfg(total_steps=2048, seed=3), tmp_path / "first", progress=False)
     first = load_checkpoint(tmp_path / "first")
     # A curiosity run on top of a PPO walker: the networks carry over, the rest starts fresh.
@@ -580,14 +579,25 @@ def test_rollouts_and_validation_infer_on_one_torch_thread_and_updates_on_the_ru
 
     monkeypatch.setattr(train_module, "ppo_update", noting("update", train_module.ppo_update))
     cfg = _cfg(total_steps=1024, torch_threads=2, validate_every=1024, validate_episodes=2)
-    with Run.start(cfg, tmp_path) as run:
-        run.collector.collect = noting("rollout", run.collector.collect)
-        run.validation.play = noting("validation", run.validation.play)
-        run.step()
-        run.validate()
-        assert torch.get_num_threads() == 2  # the run's, between the phases
-    torch.set_num_threads(1)  # as the other tests run
+    try:
+        with Run.start(cfg, tmp_path) as run:
+            run.collector.collect = noting("rollout", run.collector.collect)
+            run.validation.play = noting("validation", run.validation.play)
+            run.step()
+            run.validate()
+            assert torch.get_num_threads() == 2  # the run's, between the phases
+    finally:
+        torch.set_num_threads(1)  # as the other tests run
     assert seen == {"rollout": 1, "update": 2, "validation": 1}
+
+
+def test_using_torch_threads_puts_the_count_back_after_an_error():
+    from agents.threads import using_torch_threads
+
+    with pytest.raises(RuntimeError), using_torch_threads(2):
+        assert torch.get_num_threads() == 2
+        raise RuntimeError("inside")
+    assert torch.get_num_threads() == 1
 
 
 def test_fall_reward_replaces_the_envs_on_falling_steps_for_the_learner_only(monkeypatch, tmp_path):
@@ -605,7 +615,7 @@ def test_fall_reward_replaces_the_envs_on_falling_steps_for_the_learner_only(mon
         buf = run.buffer
         assert buf.fallen.sum() > 0  # a fresh walker falls within 64 steps in some envs
         assert np.array_equal(learned[0], np.where(buf.fallen, np.float32(-5.0), buf.rewards))
-        assert (buf.rewards[buf.fallen] == -100.0).all()  # the env's own, kept
+        assert np.array_equal(buf.fallen, buf.rewards == -100.0)  # the env's own, kept
     with open(tmp_path / "episodes.csv", newline="") as f:
         fallen = [float(r["return"]) for r in csv.DictReader(f) if r["fallen"] in ("1", "True")]
     assert fallen and max(fallen) < -90  # logged: the env's returns, its -100 in them

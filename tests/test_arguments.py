@@ -14,6 +14,9 @@ from bipedal_mj.terrain import load_terrain
 BAD_KEYWORDS = [
     ("terrain_roughness", float("nan"), "terrain_roughness must be a finite number"),
     ("terrain_roughness", -0.5, "terrain_roughness must be >= 0"),
+    ("obstacle_rate", 1.5, "obstacle_rate must be <= 1"),
+    ("obstacle_rate", -0.1, "obstacle_rate must be >= 0"),
+    ("obstacle_rate", float("nan"), "obstacle_rate must be a finite number"),
     ("hardcore", "no", "hardcore must be True or False"),
     ("fall_penalty", "a", "fall_penalty must be a finite number"),
     ("ctrl_cost_weight", float("nan"), "ctrl_cost_weight must be a finite number"),

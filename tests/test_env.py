@@ -368,13 +368,15 @@ def test_hardcore_course_has_obstacles_and_runs():
 
 
 @requires_box2d
-@pytest.mark.parametrize("hardcore", [False, True])
-def test_same_seed_same_course_as_box2d(hardcore):
+@pytest.mark.parametrize(
+    "hardcore, obstacle_rate", [(False, 1.0), (True, 1.0), (True, 1)]
+)  # obstacle_rate 1 (the default) draws nothing of its own
+def test_same_seed_same_course_as_box2d(hardcore, obstacle_rate):
     box2d = gym.make("BipedalWalker-v3", hardcore=hardcore).unwrapped
     for seed in range(5):
         box2d.reset(seed=seed)
         rng, _ = gym.utils.seeding.np_random(seed)
-        ours = generate_terrain(rng, hardcore)
+        ours = generate_terrain(rng, hardcore, obstacle_rate=obstacle_rate)
         assert np.array_equal(ours.y, box2d.terrain_y)
         assert len(ours.boxes) == len(box2d.terrain) - (len(ours.x) - 1)
         # Every draw the same, to the last: the next one, Box2D's push, comes out equal.
@@ -388,26 +390,22 @@ def test_obstacle_rate_thins_the_hardcore_courses_obstacles_and_one_is_box2ds():
 
     boxes = {rate: [len(course(seed, rate).boxes) for seed in range(20)] for rate in (0, 0.3, 1)}
     assert boxes[0] == [0] * 20  # grass stretches only
-    assert 0 < sum(boxes[0.3]) < 0.6 * sum(boxes[1])
-    for seed in range(3):  # 1 is the default: Box2D's course, draw for draw
-        rng = gym.utils.seeding.np_random(seed)[0]
-        plain = generate_terrain(rng, True)
-        assert np.array_equal(course(seed, 1.0).y, plain.y)
-        assert np.array_equal(course(seed, 1.0).boxes, plain.boxes)
+    assert 0 < sum(boxes[0.3]) < 0.6 * sum(boxes[1])  # (1 is Box2D's: the test above)
     env = gym.make("PlanarBipedHardcore-v1", obstacle_rate=0.0)
     env.reset(seed=4)
     assert len(env.unwrapped.terrain.boxes) == 0
     for _ in range(20):
         obs, *_ = env.step(env.action_space.sample())
     assert np.isfinite(obs).all()
+    envs = gym.make_vec("PlanarBipedHardcore-v1", 3, obstacle_rate=0.0)
+    envs.reset(seed=4)
+    assert all(len(course.boxes) == 0 for course in envs.unwrapped.physics.terrains)
+    envs.close()
 
 
 @pytest.mark.parametrize(
     "kwargs, words",
     [
-        ({"hardcore": True, "obstacle_rate": 1.5}, "obstacle_rate must be <= 1"),
-        ({"hardcore": True, "obstacle_rate": -0.1}, "obstacle_rate must be >= 0"),
-        ({"hardcore": True, "obstacle_rate": float("nan")}, "obstacle_rate must be a finite"),
         ({"obstacle_rate": 0.5}, "give hardcore=True"),
     ],
 )
