@@ -275,3 +275,12 @@ def test_restored_snapshots_leave_no_foreign_motors_or_landing_rows():
     v2_pushed.set_state(v2_plain.get_state())  # a snapshot without landing rows
     v2_pushed.reset(seed=2)
     assert np.isfinite(v2_pushed.physics._userdata).all()
+
+
+def test_the_study_knows_a_runs_walker_file_by_its_runs_folder():
+    from comparison.studies.randomization import walker_name
+
+    assert walker_name("docs/runs/narrow-seed80/walker.pt") == "narrow-seed80"
+    assert walker_name("runs/wide-seed81/best.pt") == "wide-seed81"
+    assert walker_name("runs/plain-seed80") == "plain-seed80"
+    assert walker_name("ppo-icm") == "ppo-icm" and walker_name("a/ppo.pt") == "ppo"

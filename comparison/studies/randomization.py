@@ -22,7 +22,8 @@ every perturbation, at no more than 1.5x the plain walkers' training steps.
 
 Each evaluation is written to ``DIR/<walker>-on-<env>.eval.json`` as it finishes (``agents
 evaluate --json``'s format) and read back instead of rerun, so a killed study resumes; within
-``DIR`` a walker is known by its folder's (or file's) name, so give two walkers two names.
+``DIR`` a walker is known by its folder's (or file's) name, so give two walkers two names (a
+run's ``walker.pt``, ``best.pt`` or ``checkpoint.pt`` goes by its folder's).
 """
 
 from __future__ import annotations
@@ -50,8 +51,14 @@ BOX2D_GOAL = 0.97  # share of the default-id score a randomized walker keeps on 
 STEPS_GOAL = 1.5  # randomized training steps / plain training steps, at most
 
 
+# Checkpoint file names that say which file of a run it is, not which walker: such a walker is
+# known by its run's folder (docs/.../narrow-seed80/walker.pt is narrow-seed80).
+RUN_FILE_NAMES = {"walker.pt", "best.pt", "checkpoint.pt"}
+
+
 def walker_name(walker: str) -> str:
-    return Path(walker).name.removesuffix(".pt")
+    path = Path(walker)
+    return path.parent.name if path.name in RUN_FILE_NAMES else path.name.removesuffix(".pt")
 
 
 def evaluation(
