@@ -2,6 +2,7 @@
 
 import math
 from argparse import Namespace
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -139,10 +140,24 @@ def test_an_average_below_the_target_goes_on_and_the_cap_stops_it():
 
 
 def test_the_cap_counts_training_time_only(monkeypatch):
+    # A clock of its own, so that a loaded machine cannot move the verdicts: a validation
+    # takes a minute, the cap is a second of training.
+    now = [0.0]
+    monkeypatch.setattr(solve_time, "time", SimpleNamespace(perf_counter=lambda: now[0]))
+
+    def a_minute_long(*args, **kwargs):
+        now[0] += 60.0
+        return run_episodes(*args, **kwargs)
+
+    monkeypatch.setattr(solve_time, "run_episodes", a_minute_long)
     monkeypatch.setattr(solve_time, "TARGET", math.inf)  # never reached
-    j = judge(max_minutes=0.001 / 60)  # 1 ms of training
-    # The evaluation took longer than the cap, but off the clock: the run goes on.
-    assert not j.done(100, lambda: StandStill()) and j.evaluating_s > 0.001
+    j = judge(max_minutes=1.0 / 60)
+    # The evaluation took far longer than the cap, but off the clock: the run goes on.
+    assert not j.done(100, lambda: StandStill()) and j.evaluating_s == 60.0
+    now[0] += 0.5  # half a second of training: still under the cap
+    assert not j.done(150, lambda: StandStill())
+    now[0] += 0.6  # past it
+    assert j.done(160, lambda: StandStill())
 
 
 def test_medians_count_unreached_runs_at_the_cap():
