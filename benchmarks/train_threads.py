@@ -65,9 +65,11 @@ def main() -> None:
         f"{cores} cores, {args.preset} preset on {args.env}, {args.steps} steps a training" + origin
     )
 
+    def pair_label(e: int, t: int) -> str:
+        return "picked" if e == 0 else f"env {e}, torch {t}"
+
     def label(e: int, t: int, i: int) -> str:
-        pair = "picked" if e == 0 else f"env {e}, torch {t}"
-        return f"{pair}, rollouts {i}"
+        return f"{pair_label(e, t)}, rollouts {i}"
 
     for k in range(args.rounds):
         for run in runs:
@@ -89,7 +91,7 @@ def main() -> None:
         if run_threads != INFERENCE_TORCH_THREADS:
             one = medians[(e, t, INFERENCE_TORCH_THREADS)]
             print(
-                f"{label(e, t, INFERENCE_TORCH_THREADS).rsplit(',', 1)[0]}: rollouts on "
+                f"{pair_label(e, t)}: rollouts on "
                 f"{INFERENCE_TORCH_THREADS} / on {run_threads} torch threads: "
                 f"{one / medians[(e, t, run_threads)]:.2f}x"
             )

@@ -67,9 +67,7 @@ class TaskOptions:
             check_number(name, getattr(self, name))
         check_number("fall_penalty", self.fall_penalty)
         check_number("terrain_roughness", self.terrain_roughness, low=0.0)
-        check_number("obstacle_rate", self.obstacle_rate, low=0.0)
-        if self.obstacle_rate > 1.0:
-            raise ValueError(f"obstacle_rate must be <= 1, got {self.obstacle_rate!r}")
+        check_number("obstacle_rate", self.obstacle_rate, low=0.0, high=1.0)
         if self.obstacle_rate != 1.0 and not self.hardcore:
             raise ValueError("obstacle_rate is the hardcore courses' knob: give hardcore=True")
         check_int("frame_skip", self.frame_skip, low=1)
@@ -147,11 +145,15 @@ def check_bool(name: str, value: Any) -> None:
         raise ValueError(f"{name} must be True or False, got {value!r}")
 
 
-def check_number(name: str, value: Any, low: float | None = None) -> None:
+def check_number(
+    name: str, value: Any, low: float | None = None, high: float | None = None
+) -> None:
     if isinstance(value, bool) or not isinstance(value, Real) or not math.isfinite(value):
         raise ValueError(f"{name} must be a finite number, got {value!r}")
     if low is not None and value < low:
         raise ValueError(f"{name} must be >= {low}, got {value!r}")
+    if high is not None and value > high:
+        raise ValueError(f"{name} must be <= {high}, got {value!r}")
 
 
 def check_int(name: str, value: Any, low: int) -> None:
