@@ -10,6 +10,7 @@ import torch
 from agents.checkpoint import describe_mismatch, load_module_state
 from agents.config import Config
 from agents.errors import CheckpointError
+from agents.history import network_input_dim
 from agents.icm import make_icm
 from agents.networks import Actor, Critic
 from agents.normalizer import IdentityNormalizer, RunningNormalizer
@@ -25,6 +26,8 @@ def architecture(cfg: Config, obs_dim: int, act_dim: int) -> dict[str, Any]:
         "critic_hidden": list(cfg.critic_hidden),
         "normalize_obs": cfg.normalize_obs,
     }
+    if cfg.obs_history > 1:  # absent at 1, so the walkers from before memory still fit
+        arch["obs_history"] = cfg.obs_history
     if cfg.algo == "ppo-icm":
         arch.update(
             icm_variant=cfg.icm_variant,
@@ -36,7 +39,15 @@ def architecture(cfg: Config, obs_dim: int, act_dim: int) -> dict[str, Any]:
 
 # What a run started from another run's networks must share with it (not the algorithm: a
 # PPO walker may start a PPO+ICM run).
-_TRANSFERRED = ("obs_dim", "act_dim", "actor_hidden", "critic_hidden", "normalize_obs")
+_TRANSFERRED = (
+    "obs_dim", "act_dim", "obs_history", "actor_hidden", "critic_hidden", "normalize_obs",
+)  # fmt: skip
+
+
+def _transferred(arch: dict[str, Any]) -> dict[str, Any]:
+    """``arch``'s entries in ``_TRANSFERRED`` (an architecture without memory has none)."""
+    arch = {"obs_history": 1, **arch}
+    return {k: arch.get(k) for k in _TRANSFERRED}
 
 
 def _adam(module: torch.nn.Module, lr: float) -> torch.optim.Adam:
@@ -61,9 +72,11 @@ class Agent:
 
     @classmethod
     def build(cls, cfg: Config, obs_dim: int, act_dim: int) -> Agent:
-        """Fresh networks (initialized from the torch global RNG) and Adam optimizers."""
-        actor = Actor(obs_dim, act_dim, cfg.actor_hidden, cfg.log_std_init)
-        critic = Critic(obs_dim, cfg.critic_hidden)
+        """Fresh networks (initialized from the torch global RNG) and Adam optimizers; the
+        networks take ``cfg.obs_history`` observations of ``obs_dim`` values."""
+        input_dim = network_input_dim(obs_dim, cfg.obs_history)
+        actor = Actor(input_dim, act_dim, cfg.actor_hidden, cfg.log_std_init)
+        critic = Critic(input_dim, cfg.critic_hidden)
         norm_cls = RunningNormalizer if cfg.normalize_obs else IdentityNormalizer
         agent = cls(
             actor,
@@ -73,7 +86,7 @@ class Agent:
             _adam(critic, cfg.critic_lr),
         )
         if cfg.algo == "ppo-icm":
-            agent.icm = make_icm(cfg, obs_dim, act_dim)
+            agent.icm = make_icm(cfg, input_dim, act_dim)
             agent.icm_opt = _adam(agent.icm, cfg.icm_lr)
         return agent
 
@@ -101,8 +114,7 @@ class Agent:
     def start_from(self, payload: dict[str, Any], own_architecture: dict[str, Any]) -> None:
         """Take a checkpoint's actor, critic and observation statistics (``Config.init_from``);
         CheckpointError if their shapes differ from this agent's."""
-        theirs = {k: payload["architecture"].get(k) for k in _TRANSFERRED}
-        ours = {k: own_architecture[k] for k in _TRANSFERRED}
+        theirs, ours = _transferred(payload["architecture"]), _transferred(own_architecture)
         if theirs != ours:
             diff = describe_mismatch(theirs, ours)
             raise CheckpointError(f"init_from: the checkpoint's networks do not fit: {diff}")

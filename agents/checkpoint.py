@@ -16,6 +16,7 @@ import torch
 
 from agents.config import Config
 from agents.errors import AgentsError, CheckpointError
+from agents.history import network_input_dim
 from agents.icm import make_icm
 from agents.networks import Actor, Critic
 
@@ -245,7 +246,7 @@ def _shapes_problem(
 def _networks_problem(payload: dict[str, Any], cfg: Config) -> str | None:
     """The networks' tensors against those the checkpoint's own config and sizes build."""
     arch = payload["architecture"]
-    obs_dim, act_dim = arch["obs_dim"], arch["act_dim"]
+    obs_dim, act_dim = network_input_dim(arch["obs_dim"], cfg.obs_history), arch["act_dim"]
     with torch.device("meta"):
         modules = {
             "actor": Actor(obs_dim, act_dim, cfg.actor_hidden, cfg.log_std_init),
@@ -329,6 +330,13 @@ def _optional_problem(payload: dict[str, Any]) -> str | None:
         for key in ("obs_raw", "ep_return", "ep_length"):
             if not isinstance(col.get(key), torch.Tensor):
                 return f"collector {key} is not a tensor"
+        config, obs_dim = payload["config"], payload["architecture"]["obs_dim"]
+        want = (config.get("num_envs"), config.get("obs_history", 1), obs_dim)
+        history = col.get("history")  # absent in checkpoints from before memory
+        if history is not None and not (
+            isinstance(history, torch.Tensor) and tuple(history.shape) == want
+        ):
+            return f"collector history is not a tensor of shape {want}"
     if "reward_scaler" in payload:
         scaler, num_envs = payload["reward_scaler"], payload["config"].get("num_envs")
         returns = scaler.get("returns") if _is_str_dict(scaler) else None

@@ -30,6 +30,7 @@ POSITIVE_INT_FIELDS = (
     "update_epochs",
     "icm_feature_dim",
     "validate_episodes",
+    "obs_history",
 )
 THREAD_FIELDS = ("torch_threads", "env_threads")  # 0: picked from the machine (agents.threads)
 
@@ -140,6 +141,11 @@ class Config:
     """Critic hidden layer widths (relu); output is one linear unit."""
     log_std_init: float = 0.0
     """Initial value of the trainable, state-independent log sigma (not in the study)."""
+    obs_history: int = 1
+    """Memory: actor and critic see the latest this many observations side by side, oldest
+    first, reset at each episode's start (``agents.history``); the lidar looks only ahead, so
+    a stump just passed is otherwise forgotten. 1 = the current observation alone (the study's
+    walker)."""
 
     # --- observation standardization -----------------------------------------------------------
     normalize_obs: bool = True

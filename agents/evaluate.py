@@ -23,6 +23,7 @@ import torch
 from agents.checkpoint import load_checkpoint, load_module_state
 from agents.config import SPLIT_SEEDS, Config
 from agents.errors import UsageError
+from agents.history import ObservationHistory, flat, network_input_dim
 from agents.networks import Actor
 from agents.normalizer import IdentityNormalizer, RunningNormalizer
 from agents.vecenv import check_env_id, check_spaces, fell, make_vector_env
@@ -36,20 +37,56 @@ class Policy:
 
     Accepts one observation (obs_dim,) or a batch (n, obs_dim).  Deterministic = the mean
     action mu(s); stochastic = mu + sigma * z with its own seeded generator.
+
+    A walker with memory (``obs_history`` > 1, ``agents.history``) keeps the latest
+    observations of each row: call ``reset`` where an episode starts (all rows, or the rows
+    whose next observation is a new episode's first); a new batch size starts every row anew.
     """
 
     def __init__(
-        self, actor: Actor, normalizer: RunningNormalizer, deterministic: bool = True, seed: int = 0
+        self,
+        actor: Actor,
+        normalizer: RunningNormalizer,
+        deterministic: bool = True,
+        seed: int = 0,
+        obs_history: int = 1,
     ) -> None:
         self.actor = actor.eval()
         self.normalizer = normalizer
         self.normalizer.frozen = True  # evaluation must not move the statistics
         self.deterministic = deterministic
         self.generator = torch.Generator().manual_seed(seed)
+        self.obs_history = obs_history
+        self._history: ObservationHistory | None = None
+        self._starting: np.ndarray | None = None  # rows whose next obs starts an episode
+
+    def reset(self, rows: np.ndarray | None = None) -> None:
+        """The next observation of ``rows`` (every row when None) starts a new episode."""
+        if self._starting is None or rows is None:
+            self._history = None
+        else:
+            self._starting[rows] = True
+
+    def _frames(self, obs: np.ndarray) -> np.ndarray:
+        """The rows' stacks of raw frames with ``obs`` as their newest, (n, k, d)."""
+        rows = obs.reshape(-1, obs.shape[-1])
+        if self._history is None or self._history.frames.shape[0] != rows.shape[0]:
+            self._history = ObservationHistory(self.obs_history, *rows.shape)
+            self._starting = np.ones(rows.shape[0], bool)
+        self._history.push(rows)
+        starting = np.flatnonzero(self._starting)
+        self._history.start(rows[starting], starting)
+        self._starting[:] = False
+        return self._history.frames
 
     @torch.no_grad()
     def __call__(self, obs: np.ndarray) -> np.ndarray:
-        x = torch.from_numpy(self.normalizer.normalize(np.asarray(obs, np.float32)))
+        obs = np.asarray(obs, np.float32)
+        if self.obs_history > 1:
+            stacked = flat(self.normalizer.normalize(self._frames(obs)))
+            x = torch.from_numpy(stacked.reshape(*obs.shape[:-1], -1))
+        else:
+            x = torch.from_numpy(self.normalizer.normalize(obs))
         # Row by row: a batched matmul's last bits depend on the batch size, and the walker is
         # chaotic enough to turn them into another return, so an episode's result would depend
         # on --num-envs. One observation at a time, it depends on the observation alone.
@@ -68,12 +105,13 @@ def load_policy(path: str | Path, deterministic: bool = True, seed: int = 0) -> 
     payload = load_checkpoint(path)
     cfg = Config.from_dict(payload["config"])
     arch = payload["architecture"]
-    actor = Actor(arch["obs_dim"], arch["act_dim"], cfg.actor_hidden, cfg.log_std_init)
+    input_dim = network_input_dim(arch["obs_dim"], cfg.obs_history)
+    actor = Actor(input_dim, arch["act_dim"], cfg.actor_hidden, cfg.log_std_init)
     load_module_state(actor, payload["actor"], "actor")
     norm_cls = RunningNormalizer if cfg.normalize_obs else IdentityNormalizer
     normalizer = norm_cls((arch["obs_dim"],), cfg.obs_clip)
     normalizer.load_state_dict(payload["normalizer"])
-    return Policy(actor, normalizer, deterministic, seed), payload
+    return Policy(actor, normalizer, deterministic, seed, cfg.obs_history), payload
 
 
 def check_policy_fits(payload: dict, env_id: str) -> None:
@@ -170,6 +208,7 @@ def run_episodes(
     try:
         check_spaces(envs)
         obs, _ = envs.reset()
+        policy.reset()
         returns = np.full(episodes, np.nan)
         lengths = np.zeros(episodes, np.int64)
         fallen = np.zeros(episodes, bool)
@@ -181,6 +220,7 @@ def run_episodes(
         while done_count < episodes:
             obs, reward, term, trunc, info = envs.step(policy(obs))
             done = np.logical_or(term, trunc)
+            policy.reset(np.flatnonzero(done))  # the envs reset those rows (SAME_STEP)
             if names is None:
                 names = sorted(key for key in info if key.startswith("reward_"))
                 ep_terms, terms = np.zeros((num_envs, len(names))), np.zeros((episodes, len(names)))

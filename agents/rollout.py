@@ -9,6 +9,7 @@ import gymnasium as gym
 import numpy as np
 import torch
 
+from agents.history import ObservationHistory, flat
 from agents.networks import Actor, Critic
 from agents.normalizer import RunningNormalizer
 from agents.ppo import Batch
@@ -79,8 +80,10 @@ class Episode:
 class RolloutCollector:
     """Steps the vector env with the current policy and fills a RolloutBuffer.
 
-    Holds the env-side state a checkpoint needs: the latest raw observations and the running
-    return/length of each env's current episode.
+    Holds the env-side state a checkpoint needs: the latest raw observations, the stack of
+    the latest ``obs_history`` of them that the networks see (``agents.history``; reset where
+    an episode starts, carried across rollouts), and the running return/length of each env's
+    current episode.
     """
 
     def __init__(
@@ -90,6 +93,7 @@ class RolloutCollector:
         critic: Critic,
         normalizer: RunningNormalizer,
         generator: torch.Generator,
+        obs_history: int = 1,
     ) -> None:
         self.envs = envs
         self.actor = actor
@@ -98,6 +102,7 @@ class RolloutCollector:
         self.generator = generator
         n = envs.num_envs
         self.obs_raw = np.zeros((n, *envs.single_observation_space.shape), np.float32)
+        self.history = ObservationHistory(obs_history, n, self.obs_raw.shape[1])
         self.ep_return = np.zeros(n, np.float64)
         self.ep_length = np.zeros(n, np.int64)
         self.episodes = 0
@@ -106,14 +111,22 @@ class RolloutCollector:
         """First reset of a run (the env factory holds the seed)."""
         obs, _ = self.envs.reset()
         self.obs_raw = np.asarray(obs, np.float32)
+        self.history.start(self.obs_raw)
         self.normalizer.update(self.obs_raw)
 
     def start_new_episodes(self, obs: np.ndarray) -> None:
         """Drop the episodes under way: the envs have just started new ones at ``obs`` (a
         resume whose env snapshot does not fit the envs). The normalizer is left as it is."""
         self.obs_raw = np.asarray(obs, np.float32)
+        self.history.start(self.obs_raw)
         self.ep_return[:] = 0.0
         self.ep_length[:] = 0
+
+    def replace_latest(self, obs: np.ndarray) -> None:
+        """The envs' observations in place of the saved latest ones (a resume whose replay
+        did not reach the saved state); the episodes go on."""
+        self.obs_raw = np.asarray(obs, np.float32)
+        self.history.frames[:, -1] = self.obs_raw
 
     def state_dict(self) -> dict[str, Any]:
         return {
@@ -121,6 +134,7 @@ class RolloutCollector:
             "ep_return": torch.from_numpy(self.ep_return.copy()),
             "ep_length": torch.from_numpy(self.ep_length.copy()),
             "episodes": self.episodes,
+            "history": torch.from_numpy(self.history.frames.copy()),
         }
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
@@ -128,6 +142,10 @@ class RolloutCollector:
         self.ep_return = state["ep_return"].numpy().copy()
         self.ep_length = state["ep_length"].numpy().copy()
         self.episodes = int(state["episodes"])
+        if "history" in state:
+            self.history.load_state_dict({"frames": state["history"].numpy()})
+        else:  # a checkpoint from before the history: its networks saw the latest obs alone
+            self.history.start(self.obs_raw)
 
     @torch.no_grad()
     def collect(self, buf: RolloutBuffer, global_step: int) -> list[Episode]:
@@ -138,7 +156,7 @@ class RolloutCollector:
         # Bootstrap values for steps that ended an episode by time limit (0 for termination).
         boot = np.zeros((num_steps, n), np.float32)
         for t in range(num_steps):
-            buf.obs[t] = self.normalizer.normalize(self.obs_raw)
+            buf.obs[t] = self._network_input(self.history.frames)
             obs_t = buf.t_obs[t]
             mu = self.actor(obs_t)
             buf.t_values[t] = self.critic(obs_t)
@@ -156,15 +174,18 @@ class RolloutCollector:
             buf.truncated[t] = trunc
             buf.fallen[t] = False
             self.normalizer.update(next_raw)
-            buf.next_obs[t] = self.normalizer.normalize(next_raw)
+            self.history.push(next_raw)
+            buf.next_obs[t] = self._network_input(self.history.frames)
             self.ep_return += reward
             self.ep_length += 1
             done = np.logical_or(term, trunc)
             if done.any():
                 idx = np.flatnonzero(done)
                 final = np.stack([info["final_obs"][i] for i in idx]).astype(np.float32)
-                # The true next state of a finished episode is its final obs, not the reset obs.
-                buf.next_obs[t, idx] = self.normalizer.normalize(final)
+                # The true next state of a finished episode is its final obs, not the reset
+                # obs; the next episode's stack starts afresh from the reset obs.
+                buf.next_obs[t, idx] = self._network_input(self.history.with_last(final, idx))
+                self.history.start(next_raw[idx], idx)
                 cut = idx[~term[idx]]
                 if cut.size:
                     boot[t, cut] = self.critic(torch.from_numpy(buf.next_obs[t, cut])).numpy()
@@ -186,8 +207,12 @@ class RolloutCollector:
                     self.ep_length[i] = 0
             self.obs_raw = next_raw
         # V(s'_t): the next row's value inside an episode, the bootstrap value where one ended.
-        last_value = self.critic(torch.from_numpy(self.normalizer.normalize(self.obs_raw))).numpy()
+        last_value = self.critic(torch.from_numpy(self._network_input(self.history.frames))).numpy()
         following = np.concatenate([buf.values[1:], last_value[None]], 0)
         done_all = np.logical_or(buf.terminated, buf.truncated)
         buf.next_values[:] = np.where(done_all, boot, following)
         return finished
+
+    def _network_input(self, frames: np.ndarray) -> np.ndarray:
+        """(n, k, d) raw frames, each standardized alike, side by side."""
+        return flat(self.normalizer.normalize(frames))

@@ -44,6 +44,7 @@ from agents.checkpoint import (
 from agents.config import Config
 from agents.errors import CheckpointError, EnvStateError, UsageError
 from agents.gae import compute_gae
+from agents.history import network_input_dim
 from agents.ppo import explained_variance, ppo_update
 from agents.reward_scale import RewardScaler
 from agents.rollout import RolloutBuffer, RolloutCollector
@@ -125,9 +126,10 @@ class Run:
         self.agent = Agent.build(cfg, obs_dim, act_dim)
         a = self.agent
         self.collector = RolloutCollector(
-            self.envs, a.actor, a.critic, a.normalizer, self.rng.sampler
+            self.envs, a.actor, a.critic, a.normalizer, self.rng.sampler, cfg.obs_history
         )
-        self.buffer = RolloutBuffer(cfg.num_steps, cfg.num_envs, obs_dim, act_dim)
+        input_dim = network_input_dim(obs_dim, cfg.obs_history)
+        self.buffer = RolloutBuffer(cfg.num_steps, cfg.num_envs, input_dim, act_dim)
         self.reward_scaler: RewardScaler | None = None
         if cfg.normalize_rewards:
             self.reward_scaler = RewardScaler(cfg.num_envs, cfg.gamma, cfg.reward_clip)
@@ -351,7 +353,7 @@ class Run:
                 "warning: the env did not replay to the saved state (not deterministic?);"
                 " the resumed run will not match an uninterrupted one exactly"
             )
-            self.collector.obs_raw = obs
+            self.collector.replace_latest(obs)
 
     # -- the rest ------------------------------------------------------------------------------
 

@@ -31,6 +31,7 @@ class Validation:
         self.every = cfg.validate_every
         self.episodes = cfg.validate_episodes
         self.env_id = cfg.env_id
+        self.obs_history = cfg.obs_history
         self.next_step = self.every
         self.best = -math.inf
         self.best_step = -1
@@ -43,7 +44,9 @@ class Validation:
     def play(self, actor: Actor, normalizer: RunningNormalizer) -> EvalResult:
         """The walker's deterministic validation episodes, on copies of its parts (the plain
         env id: a randomized run is judged on the env it is for)."""
-        policy = Policy(copy.deepcopy(actor), copy.deepcopy(normalizer), deterministic=True)
+        policy = Policy(
+            copy.deepcopy(actor), copy.deepcopy(normalizer), True, obs_history=self.obs_history
+        )
         return run_episodes(policy, self.env_id, self.episodes, SPLIT_SEEDS["validation"])
 
     def record(self, global_step: int, average: float) -> bool:

@@ -111,13 +111,14 @@ def _kill_after(updates: int):
     return hook
 
 
-@pytest.mark.parametrize("algo", ["ppo", "ppo-icm"])
-def test_resume_equals_uninterrupted(tmp_path, algo):
-    # The curiosity run also anneals its learning rates; the plain one scales its rewards and
-    # chooses its walker on validation episodes.
+@pytest.mark.parametrize(("algo", "obs_history"), [("ppo", 1), ("ppo-icm", 1), ("ppo", 3)])
+def test_resume_equals_uninterrupted(tmp_path, algo, obs_history):
+    # The curiosity run also anneals its learning rates; the plain ones scale their rewards and
+    # choose their walker on validation episodes; one has memory (its stacks carry over).
     icm = algo == "ppo-icm"
     cfg = _cfg(
         algo=algo,
+        obs_history=obs_history,
         icm_variant="pathak" if icm else "forward",
         total_steps=4096,
         anneal_lr=icm,

@@ -53,7 +53,12 @@ def walker_policy(walker: str) -> Callable[[], Callable[[np.ndarray], np.ndarray
     from agents.evaluate import load_policy
 
     policy, _ = load_policy(walker)
-    return lambda: lambda obs: policy(obs[None])[0]
+
+    def for_one_episode() -> Callable[[np.ndarray], np.ndarray]:
+        policy.reset()
+        return lambda obs: policy(obs[None])[0]
+
+    return for_one_episode
 
 
 def walker_runs(walker: str, seeds: range, steps: int) -> list[Box2DRun]:

@@ -32,6 +32,7 @@ def play(policy: Policy, env_id: str, seed: int, first_obs: np.ndarray | None) -
         if first_obs is not None:
             obs = first_obs
         total = 0.0
+        policy.reset()
         for t in range(1600):
             obs, reward, terminated, truncated, _ = env.step(policy(obs))
             total += float(reward)

@@ -1,0 +1,70 @@
+"""Memory as a stack of the latest observations (``Config.obs_history``).
+
+The lidar looks only ahead, so a walker that has just passed a stump no longer sees it; with
+the last k observations it sees what it saw. The networks get the k frames side by side, oldest
+first; a new episode starts with its first observation in every frame (Gymnasium's
+``FrameStackObservation(padding_type="reset")``), so nothing of the last episode leaks in.
+
+The stack lives beside the env, not in it: training (``agents.rollout``), validation and
+evaluation (``agents.evaluate.Policy``) keep one per env copy, it is reset where an episode
+starts and carried across rollout boundaries and checkpoints. The observation statistics stay
+those of one observation and standardize every frame alike, so k = 1 is the plain walker bit
+for bit.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+
+def network_input_dim(obs_dim: int, obs_history: int) -> int:
+    """What actor and critic take: ``obs_history`` observations of ``obs_dim`` values."""
+    return obs_dim * obs_history
+
+
+class ObservationHistory:
+    """The latest ``length`` raw observations of each of ``num_envs`` envs, oldest first."""
+
+    def __init__(self, length: int, num_envs: int, obs_dim: int) -> None:
+        self.frames = np.zeros((num_envs, length, obs_dim), np.float32)
+
+    @property
+    def length(self) -> int:
+        return self.frames.shape[1]
+
+    def start(self, obs: np.ndarray, rows: np.ndarray | None = None) -> None:
+        """New episodes in ``rows`` (every env when None), at their first observations ``obs``
+        (one per row): every frame is that observation."""
+        rows = slice(None) if rows is None else rows
+        self.frames[rows] = np.asarray(obs, np.float32)[:, None, :]
+
+    def push(self, obs: np.ndarray) -> None:
+        """Every env's next observation: the oldest frame drops out."""
+        self.frames[:, :-1] = self.frames[:, 1:]
+        self.frames[:, -1] = obs
+
+    def with_last(self, obs: np.ndarray, rows: np.ndarray) -> np.ndarray:
+        """``rows``' frames with their newest replaced by ``obs``, leaving the stack as it is:
+        a finished episode's true last stack, whose newest frame ``push`` gave the next
+        episode's first observation."""
+        frames = self.frames[rows].copy()
+        frames[:, -1] = obs
+        return frames
+
+    def state_dict(self) -> dict[str, Any]:
+        return {"frames": self.frames.copy()}
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        frames = np.asarray(state["frames"], np.float32)
+        if frames.shape != self.frames.shape:
+            raise ValueError(
+                f"observation history of shape {frames.shape}, this run's is {self.frames.shape}"
+            )
+        self.frames = frames.copy()
+
+
+def flat(frames: np.ndarray) -> np.ndarray:
+    """(..., k, d) frames as the networks' (..., k * d) input."""
+    return frames.reshape(*frames.shape[:-2], -1)
