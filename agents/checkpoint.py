@@ -190,6 +190,11 @@ def _field_problem(payload: dict[str, Any]) -> str | None:
     for key in ("obs_dim", "act_dim"):
         if not _is_int(arch.get(key)) or arch[key] <= 0:
             return f"architecture {key} is {arch.get(key)!r}, not a positive integer"
+    if arch.get("obs_history", 1) != cfg.obs_history:  # the key is absent at 1
+        return (
+            f"architecture obs_history is {arch.get('obs_history', 1)!r}, its config's "
+            f"{cfg.obs_history}"
+        )
     problem = _networks_problem(payload, cfg)
     if problem is not None:
         return problem
@@ -224,6 +229,19 @@ def _config(config: Any) -> tuple[Config | None, str | None]:
         if not isinstance(getattr(cfg, name), bool):
             return None, f"{name} is {getattr(cfg, name)!r}, not a bool"
     return cfg, None
+
+
+def _observations_fit(value: Any, shape: tuple[int, ...]) -> bool:
+    """Whether ``value`` is a plain tensor of finite floats of ``shape``: what a run's saved
+    observations must be to be stepped on."""
+    return (
+        isinstance(value, torch.Tensor)
+        and value.layout == torch.strided
+        and value.dtype in (torch.float32, torch.float64)
+        and not value.requires_grad
+        and tuple(value.shape) == shape
+        and bool(torch.isfinite(value).all())
+    )
 
 
 def _shapes_problem(
@@ -330,13 +348,14 @@ def _optional_problem(payload: dict[str, Any]) -> str | None:
         for key in ("obs_raw", "ep_return", "ep_length"):
             if not isinstance(col.get(key), torch.Tensor):
                 return f"collector {key} is not a tensor"
-        config, obs_dim = payload["config"], payload["architecture"]["obs_dim"]
-        want = (config.get("num_envs"), config.get("obs_history", 1), obs_dim)
-        history = col.get("history")  # absent in checkpoints from before memory
-        if history is not None and not (
-            isinstance(history, torch.Tensor) and tuple(history.shape) == want
-        ):
-            return f"collector history is not a tensor of shape {want}"
+        cfg, obs_dim = Config.from_dict(payload["config"]), payload["architecture"]["obs_dim"]
+        want = (cfg.num_envs, obs_dim)
+        if not _observations_fit(col["obs_raw"], want):
+            return f"collector obs_raw is not a finite float tensor of shape {want}"
+        if "history" in col or cfg.obs_history > 1:  # none before memory: K = 1, obs_raw's
+            want = (cfg.num_envs, cfg.obs_history, obs_dim)
+            if not _observations_fit(col.get("history"), want):
+                return f"collector history is not a finite float tensor of shape {want}"
     if "reward_scaler" in payload:
         scaler, num_envs = payload["reward_scaler"], payload["config"].get("num_envs")
         returns = scaler.get("returns") if _is_str_dict(scaler) else None

@@ -145,7 +145,8 @@ class Config:
     """Memory: actor and critic see the latest this many observations side by side, oldest
     first, reset at each episode's start (``agents.history``); the lidar looks only ahead, so
     a stump just passed is otherwise forgotten. 1 = the current observation alone (the study's
-    walker)."""
+    walker). With ``ppo-icm`` the curiosity module takes and predicts whole stacks, so its
+    intrinsic reward grows with this (``icm_eta`` was chosen at 1)."""
 
     # --- observation standardization -----------------------------------------------------------
     normalize_obs: bool = True

@@ -63,7 +63,7 @@ class Policy:
     def reset(self, rows: np.ndarray | None = None) -> None:
         """The next observation of ``rows`` (every row when None) starts a new episode."""
         if self._starting is None or rows is None:
-            self._history = None
+            self._history, self._starting = None, None
         else:
             self._starting[rows] = True
 
@@ -75,7 +75,7 @@ class Policy:
             self._starting = np.ones(rows.shape[0], bool)
         self._history.push(rows)
         starting = np.flatnonzero(self._starting)
-        self._history.start(rows[starting], starting)
+        self._history.restart(rows[starting], starting)
         self._starting[:] = False
         return self._history.frames
 

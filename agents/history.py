@@ -34,7 +34,7 @@ class ObservationHistory:
     def length(self) -> int:
         return self.frames.shape[1]
 
-    def start(self, obs: np.ndarray, rows: np.ndarray | None = None) -> None:
+    def restart(self, obs: np.ndarray, rows: np.ndarray | None = None) -> None:
         """New episodes in ``rows`` (every env when None), at their first observations ``obs``
         (one per row): every frame is that observation."""
         rows = slice(None) if rows is None else rows
@@ -46,9 +46,11 @@ class ObservationHistory:
         self.frames[:, -1] = obs
 
     def with_last(self, obs: np.ndarray, rows: np.ndarray) -> np.ndarray:
-        """``rows``' frames with their newest replaced by ``obs``, leaving the stack as it is:
-        a finished episode's true last stack, whose newest frame ``push`` gave the next
-        episode's first observation."""
+        """A copy of ``rows``' frames with ``obs`` as their newest (the stack is unchanged).
+
+        For the rows whose episodes just ended: ``push`` gave them the next episode's first
+        observation, and with the finished episode's final one instead this is its last stack.
+        """
         frames = self.frames[rows].copy()
         frames[:, -1] = obs
         return frames

@@ -111,14 +111,14 @@ class RolloutCollector:
         """First reset of a run (the env factory holds the seed)."""
         obs, _ = self.envs.reset()
         self.obs_raw = np.asarray(obs, np.float32)
-        self.history.start(self.obs_raw)
+        self.history.restart(self.obs_raw)
         self.normalizer.update(self.obs_raw)
 
     def start_new_episodes(self, obs: np.ndarray) -> None:
         """Drop the episodes under way: the envs have just started new ones at ``obs`` (a
         resume whose env snapshot does not fit the envs). The normalizer is left as it is."""
         self.obs_raw = np.asarray(obs, np.float32)
-        self.history.start(self.obs_raw)
+        self.history.restart(self.obs_raw)
         self.ep_return[:] = 0.0
         self.ep_length[:] = 0
 
@@ -145,7 +145,7 @@ class RolloutCollector:
         if "history" in state:
             self.history.load_state_dict({"frames": state["history"].numpy()})
         else:  # a checkpoint from before the history: its networks saw the latest obs alone
-            self.history.start(self.obs_raw)
+            self.history.restart(self.obs_raw)
 
     @torch.no_grad()
     def collect(self, buf: RolloutBuffer, global_step: int) -> list[Episode]:
@@ -185,7 +185,7 @@ class RolloutCollector:
                 # The true next state of a finished episode is its final obs, not the reset
                 # obs; the next episode's stack starts afresh from the reset obs.
                 buf.next_obs[t, idx] = self._network_input(self.history.with_last(final, idx))
-                self.history.start(next_raw[idx], idx)
+                self.history.restart(next_raw[idx], idx)
                 cut = idx[~term[idx]]
                 if cut.size:
                     boot[t, cut] = self.critic(torch.from_numpy(buf.next_obs[t, cut])).numpy()

@@ -45,7 +45,10 @@ class Validation:
         """The walker's deterministic validation episodes, on copies of its parts (the plain
         env id: a randomized run is judged on the env it is for)."""
         policy = Policy(
-            copy.deepcopy(actor), copy.deepcopy(normalizer), True, obs_history=self.obs_history
+            copy.deepcopy(actor),
+            copy.deepcopy(normalizer),
+            deterministic=True,
+            obs_history=self.obs_history,
         )
         return run_episodes(policy, self.env_id, self.episodes, SPLIT_SEEDS["validation"])
 

@@ -211,11 +211,8 @@ def ours(env_id: str, args: argparse.Namespace, seed: int) -> Outcome:
         run = stack.enter_context(Run.start(cfg, out, log=lambda _: None))
 
         def policy() -> Policy:  # copies: evaluating freezes the statistics it is given
-            agent = run.agent
-            return Policy(
-                copy.deepcopy(agent.actor), copy.deepcopy(agent.normalizer),
-                obs_history=cfg.obs_history,
-            )  # fmt: skip
+            actor, normalizer = copy.deepcopy(run.agent.actor), copy.deepcopy(run.agent.normalizer)
+            return Policy(actor, normalizer, obs_history=cfg.obs_history)
 
         def keep_walker() -> None:  # the preset's walker, as its own run would keep it
             if args.keep is not None:

@@ -271,10 +271,11 @@ def test_a_training_runs_fields_of_the_right_kind_load(tmp_path, env_state):
     adam = torch.optim.Adam([torch.nn.Parameter(torch.zeros(2))]).state_dict()
 
     def add(payload: dict) -> None:
+        n = payload["config"]["num_envs"]  # the saved observations are one per env
         payload.update(
             actor_opt=adam, critic_opt=adam, icm=None, icm_opt=None, env_state=env_state,
-            collector={"obs_raw": torch.zeros(2, 24), "ep_return": torch.zeros(2),
-                       "ep_length": torch.zeros(2), "episodes": 3},
+            collector={"obs_raw": torch.zeros(n, 24), "ep_return": torch.zeros(n),
+                       "ep_length": torch.zeros(n), "episodes": 3},
             rng={"torch": torch.get_rng_state()},
         )  # fmt: skip
 

@@ -1,5 +1,7 @@
 """Memory (``Config.obs_history``): the stacks the networks see in training and evaluation."""
 
+import math
+
 import numpy as np
 import pytest
 import torch
@@ -23,7 +25,7 @@ K, D = 3, 24
 
 def test_a_stack_starts_with_its_first_observation_everywhere_and_drops_its_oldest():
     history = ObservationHistory(K, 2, 1)
-    history.start(np.array([[1.0], [5.0]]))
+    history.restart(np.array([[1.0], [5.0]]))
     assert history.frames[:, :, 0].tolist() == [[1, 1, 1], [5, 5, 5]]
     history.push(np.array([[2.0], [6.0]]))
     history.push(np.array([[3.0], [7.0]]))
@@ -32,7 +34,7 @@ def test_a_stack_starts_with_its_first_observation_everywhere_and_drops_its_olde
     last = history.with_last(np.array([[9.0]]), np.array([1]))
     assert last[:, :, 0].tolist() == [[6, 7, 9]]
     assert history.frames[1, :, 0].tolist() == [6, 7, 8]  # left as it was
-    history.start(np.array([[0.0]]), np.array([0]))
+    history.restart(np.array([[0.0]]), np.array([0]))
     assert history.frames[:, :, 0].tolist() == [[0, 0, 0], [6, 7, 8]]
     assert flat(history.frames).shape == (2, K)
     with pytest.raises(ValueError, match="observation history of shape"):
@@ -72,8 +74,32 @@ def test_training_stacks_hold_each_episodes_own_latest_observations_across_rollo
             np.testing.assert_array_equal(next_obs[t, i, :-1], obs[t, i, 1:])
             if not done[t, i] and t + 1 < 300:
                 np.testing.assert_array_equal(next_obs[t, i, -1], obs[t + 1, i, -1])
-            if done[t, i]:
+            if done[t, i] and t + 1 < 300:
                 assert not np.array_equal(next_obs[t, i, -1], obs[t + 1, i, -1])
+
+
+def test_evaluation_builds_the_stacks_that_training_does():
+    # The same actor, fed one env's observations as training saw them, episode ends included,
+    # gives the actions training's batched pass gave: the stacks are the same.
+    envs = make_vector_env(ENV, 2, seed=3)
+    try:
+        actor, critic = Actor(K * D, 4, log_std_init=1.0), Critic(K * D)
+        collector = RolloutCollector(
+            envs, actor, critic, IdentityNormalizer((D,)), torch.Generator(), K
+        )
+        collector.reset()
+        buf = RolloutBuffer(300, 2, K * D, 4)
+        collector.collect(buf, 0)
+    finally:
+        envs.close()
+    done = buf.terminated | buf.truncated
+    assert done[:-1].any()
+    policy = Policy(actor, IdentityNormalizer((D,)), obs_history=K)
+    newest = buf.obs.reshape(300, 2, K, D)[:, :, -1]
+    for t in range(300):
+        action = policy(newest[t])
+        np.testing.assert_allclose(action, np.clip(buf.mu[t], -1, 1), atol=1e-6)
+        policy.reset(np.flatnonzero(done[t]))
 
 
 def _memory_policy(seed: int = 0) -> Policy:
@@ -127,11 +153,54 @@ def test_a_walker_with_memory_trains_saves_and_evaluates_by_path(tmp_path):
         train(cfg.replace(init_from="ppo"), tmp_path / "from_ppo", progress=False)
 
 
-def test_a_checkpoint_whose_stacks_do_not_fit_its_config_is_refused(tmp_path):
+@pytest.fixture(scope="module")
+def memory_checkpoint(tmp_path_factory):
+    run_dir = tmp_path_factory.mktemp("memory")
     cfg = get_preset("study").replace(env_id=ENV, total_steps=1024, obs_history=K)
-    train(cfg, tmp_path / "run", progress=False)
-    payload = torch.load(tmp_path / "run" / "checkpoint.pt", weights_only=True)
-    payload["collector"]["history"] = torch.zeros(cfg.num_envs, K + 1, D)
+    train(cfg, run_dir, progress=False)
+    return run_dir / "checkpoint.pt"
+
+
+def _spoiled_history(payload, how):
+    history = payload["collector"]["history"]
+    if how == "missing":
+        del payload["collector"]["history"]
+    elif how == "shape":
+        payload["collector"]["history"] = torch.zeros(history.shape[0], K + 1, D)
+    elif how == "dtype":
+        payload["collector"]["history"] = history.to(torch.bfloat16)
+    elif how == "nan":
+        payload["collector"]["history"] = torch.full_like(history, float("nan"))
+    elif how == "grad":
+        payload["collector"]["history"] = history.clone().requires_grad_(True)
+
+
+@pytest.mark.parametrize("how", ["missing", "shape", "dtype", "nan", "grad"])
+def test_a_checkpoint_whose_stacks_cannot_be_stepped_on_is_refused(
+    memory_checkpoint, tmp_path, how
+):
+    payload = torch.load(memory_checkpoint, weights_only=True)
+    _spoiled_history(payload, how)
     torch.save(payload, tmp_path / "bad.pt")
-    with pytest.raises(CheckpointError, match="collector history is not a tensor of shape"):
+    with pytest.raises(CheckpointError, match="collector history is not a finite float tensor"):
+        load_checkpoint(tmp_path / "bad.pt")
+
+
+def test_a_checkpoint_whose_architecture_and_config_disagree_on_memory_is_refused(
+    memory_checkpoint, tmp_path
+):
+    payload = torch.load(memory_checkpoint, weights_only=True)
+    del payload["architecture"]["obs_history"]
+    torch.save(payload, tmp_path / "bad.pt")
+    with pytest.raises(CheckpointError, match="architecture obs_history is 1, its config's 3"):
+        load_checkpoint(tmp_path / "bad.pt")
+
+
+def test_a_checkpoint_whose_latest_observations_are_not_numbers_is_refused(
+    memory_checkpoint, tmp_path
+):
+    payload = torch.load(memory_checkpoint, weights_only=True)
+    payload["collector"]["obs_raw"] = torch.full_like(payload["collector"]["obs_raw"], math.nan)
+    torch.save(payload, tmp_path / "bad.pt")
+    with pytest.raises(CheckpointError, match="collector obs_raw is not a finite float tensor"):
         load_checkpoint(tmp_path / "bad.pt")

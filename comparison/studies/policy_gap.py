@@ -107,7 +107,7 @@ def replay_falls(
         physics.batch.forward()
         flags = run.leg_contacts[t0][None].astype(bool)
         obs = observe(physics.readings(), flags, physics.lidar())[0]
-        policy = make_policy()
+        policy = make_policy()  # a walker with memory starts its stack at the replay's start
         for _ in range(steps):
             obs, _, terminated, _, info = env.step(policy(obs))
             if terminated:
