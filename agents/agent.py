@@ -10,7 +10,7 @@ import torch
 from agents.checkpoint import describe_mismatch, load_module_state
 from agents.config import Config
 from agents.errors import CheckpointError
-from agents.history import network_input_dim
+from agents.history import network_input_dim, widen_to_history
 from agents.icm import make_icm
 from agents.networks import Actor, Critic
 from agents.normalizer import IdentityNormalizer, RunningNormalizer
@@ -113,13 +113,20 @@ class Agent:
 
     def start_from(self, payload: dict[str, Any], own_architecture: dict[str, Any]) -> None:
         """Take a checkpoint's actor, critic and observation statistics (``Config.init_from``);
-        CheckpointError if their shapes differ from this agent's."""
+        CheckpointError if their shapes differ from this agent's. A walker without memory
+        may start one with memory: its networks read the newest observation alone at first
+        (``agents.history.widen_to_history``)."""
         theirs, ours = _transferred(payload["architecture"]), _transferred(own_architecture)
+        actor, critic = payload["actor"], payload["critic"]
+        if theirs["obs_history"] == 1 and ours["obs_history"] > 1:
+            theirs["obs_history"] = ours["obs_history"]
+            actor = widen_to_history(actor, ours["obs_history"])
+            critic = widen_to_history(critic, ours["obs_history"])
         if theirs != ours:
             diff = describe_mismatch(theirs, ours)
             raise CheckpointError(f"init_from: the checkpoint's networks do not fit: {diff}")
-        load_module_state(self.actor, payload["actor"], "actor")
-        load_module_state(self.critic, payload["critic"], "critic")
+        load_module_state(self.actor, actor, "actor")
+        load_module_state(self.critic, critic, "critic")
         clip = self.normalizer.clip
         self.normalizer.load_state_dict(payload["normalizer"])
         self.normalizer.clip = clip  # this run's obs_clip, not the checkpoint's

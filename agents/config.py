@@ -93,7 +93,9 @@ class Config:
     and observation statistics the run starts from instead of fresh ones: a curriculum's next
     stage, e.g. the normal-course walker on hardcore courses. The actor's log sigma comes with
     it (``log_std_init`` is not used); optimizers, curiosity and counters start fresh; the
-    networks' widths must match. None = fresh networks."""
+    networks' widths must match, and their ``obs_history`` too unless the checkpoint's is 1 (a
+    walker without memory starts one with it, reading the newest observation alone at first).
+    None = fresh networks."""
 
     # --- PPO (the study's table) -----------------------------------------------------------
     batch_size: int = 1024

@@ -67,6 +67,21 @@ class ObservationHistory:
         self.frames = frames.copy()
 
 
+# The state-dict key of actor's and critic's first layer (``agents.networks.mlp``).
+FIRST_LAYER = "net.0.weight"
+
+
+def widen_to_history(state: dict[str, Any], obs_history: int) -> dict[str, Any]:
+    """A one-observation network's state (an actor's or critic's ``state_dict``) for a network
+    that takes ``obs_history`` observations: its first layer reads the newest frame with the
+    old weights and the older frames with zeros, so the walker acts as before until it learns
+    to use what it saw (``Config.init_from`` of a walker without memory)."""
+    weight = state[FIRST_LAYER]
+    wide = weight.new_zeros(weight.shape[0], weight.shape[1] * obs_history)
+    wide[:, -weight.shape[1] :] = weight
+    return {**state, FIRST_LAYER: wide}
+
+
 def flat(frames: np.ndarray) -> np.ndarray:
     """(..., k, d) frames as the networks' (..., k * d) input."""
     return frames.reshape(*frames.shape[:-2], -1)

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import torch
 
-from agents.checkpoint import load_checkpoint
+from agents.checkpoint import load_checkpoint, load_module_state
 from agents.config import get_preset
 from agents.errors import CheckpointError
 from agents.evaluate import Policy, load_policy, run_episodes
@@ -14,7 +14,7 @@ from agents.history import ObservationHistory, flat
 from agents.networks import Actor, Critic
 from agents.normalizer import IdentityNormalizer
 from agents.rollout import RolloutBuffer, RolloutCollector
-from agents.train import train
+from agents.train import Run, train
 from agents.vecenv import make_vector_env
 
 torch.set_num_threads(1)
@@ -148,9 +148,23 @@ def test_a_walker_with_memory_trains_saves_and_evaluates_by_path(tmp_path):
     assert policy.obs_history == K
     result = run_episodes(policy, ENV, 2, num_envs=2)
     assert all(np.isfinite(result.returns))
-    # A walker without memory cannot start it: its networks take one observation.
+    # Another memory's walker cannot start it: its networks take other stacks.
     with pytest.raises(CheckpointError, match="obs_history"):
-        train(cfg.replace(init_from="ppo"), tmp_path / "from_ppo", progress=False)
+        train(cfg.replace(obs_history=2, init_from=str(tmp_path / "run")), tmp_path / "k2", progress=False)
+
+
+def test_a_walker_without_memory_starts_one_with_it_acting_as_before(tmp_path):
+    cfg = get_preset("study").replace(env_id=ENV, obs_history=K, init_from="ppo")
+    with Run.start(cfg, tmp_path / "run") as run:
+        actor, critic = run.agent.actor, run.agent.critic
+    ppo, _ = load_policy("ppo")
+    ppo_critic = Critic(D)
+    load_module_state(ppo_critic, load_checkpoint("ppo")["critic"], "critic")
+    stacks = torch.randn(5, K, D)  # whatever the older frames hold, only the newest counts
+    with torch.no_grad():
+        torch.testing.assert_close(actor(stacks.flatten(1)), ppo.actor(stacks[:, -1]))
+        torch.testing.assert_close(critic(stacks.flatten(1)), ppo_critic(stacks[:, -1]))
+    assert actor.net[0].weight.shape == (256, K * D)
 
 
 @pytest.fixture(scope="module")
