@@ -150,7 +150,11 @@ def test_a_walker_with_memory_trains_saves_and_evaluates_by_path(tmp_path):
     assert all(np.isfinite(result.returns))
     # Another memory's walker cannot start it: its networks take other stacks.
     with pytest.raises(CheckpointError, match="obs_history"):
-        train(cfg.replace(obs_history=2, init_from=str(tmp_path / "run")), tmp_path / "k2", progress=False)
+        train(
+            cfg.replace(obs_history=2, init_from=str(tmp_path / "run")),
+            tmp_path / "k2",
+            progress=False,
+        )
 
 
 def test_a_walker_without_memory_starts_one_with_it_acting_as_before(tmp_path):
