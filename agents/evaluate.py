@@ -200,7 +200,10 @@ def run_episodes(
     env_kwargs: dict[str, Any] | None = None,
 ) -> EvalResult:
     """Play ``episodes`` episodes on a vector env (made with ``env_kwargs``), batched over
-    ``num_envs``."""
+    ``num_envs``. ``policy`` is any batch-in, batch-out callable with a ``deterministic``
+    flag (``Policy``, or an SB3 model's wrapper); where it has a ``reset`` (a policy with
+    memory), it hears of every episode's start."""
+    reset = getattr(policy, "reset", lambda rows=None: None)
     if episodes <= 0 or num_envs <= 0:
         raise UsageError("episodes and num_envs must be positive")
     num_envs = min(num_envs, episodes)
@@ -208,7 +211,7 @@ def run_episodes(
     try:
         check_spaces(envs)
         obs, _ = envs.reset()
-        policy.reset()
+        reset()
         returns = np.full(episodes, np.nan)
         lengths = np.zeros(episodes, np.int64)
         fallen = np.zeros(episodes, bool)
@@ -220,7 +223,7 @@ def run_episodes(
         while done_count < episodes:
             obs, reward, term, trunc, info = envs.step(policy(obs))
             done = np.logical_or(term, trunc)
-            policy.reset(np.flatnonzero(done))  # the envs reset those rows (SAME_STEP)
+            reset(np.flatnonzero(done))  # the envs reset those rows (SAME_STEP)
             if names is None:
                 names = sorted(key for key in info if key.startswith("reward_"))
                 ep_terms, terms = np.zeros((num_envs, len(names))), np.zeros((episodes, len(names)))
