@@ -179,46 +179,49 @@ def memory_checkpoint(tmp_path_factory):
     return run_dir / "checkpoint.pt"
 
 
-def _spoiled_history(payload, how):
-    history = payload["collector"]["history"]
-    if how == "missing":
-        del payload["collector"]["history"]
-    elif how == "shape":
-        payload["collector"]["history"] = torch.zeros(history.shape[0], K + 1, D)
-    elif how == "dtype":
-        payload["collector"]["history"] = history.to(torch.bfloat16)
-    elif how == "nan":
-        payload["collector"]["history"] = torch.full_like(history, float("nan"))
-    elif how == "grad":
-        payload["collector"]["history"] = history.clone().requires_grad_(True)
+def _set(part: str, key: str, value):
+    """A spoiler: ``payload[part][key] = value(old)``, or deleted where ``value`` is None."""
+
+    def spoil(payload):
+        if value is None:
+            del payload[part][key]
+        else:
+            payload[part][key] = value(payload[part][key])
+
+    return spoil
 
 
-@pytest.mark.parametrize("how", ["missing", "shape", "dtype", "nan", "grad"])
-def test_a_checkpoint_whose_stacks_cannot_be_stepped_on_is_refused(
-    memory_checkpoint, tmp_path, how
+HISTORY = "collector history is not a finite float tensor"
+SPOILED = {
+    "history missing": (_set("collector", "history", None), HISTORY),
+    "history of another K": (
+        _set("collector", "history", lambda h: torch.zeros(h.shape[0], K + 1, D)), HISTORY,
+    ),
+    "history in bfloat16": (_set("collector", "history", lambda h: h.bfloat16()), HISTORY),
+    "history of NaN": (
+        _set("collector", "history", lambda h: torch.full_like(h, math.nan)), HISTORY,
+    ),
+    "history with grad": (
+        _set("collector", "history", lambda h: h.clone().requires_grad_(True)), HISTORY,
+    ),
+    "latest observations of NaN": (
+        _set("collector", "obs_raw", lambda o: torch.full_like(o, math.nan)),
+        "collector obs_raw is not a finite float tensor",
+    ),
+    "architecture without memory": (
+        _set("architecture", "obs_history", None),
+        "architecture obs_history is 1, its config's 3",
+    ),
+}  # fmt: skip
+
+
+@pytest.mark.parametrize("spoiled", SPOILED)
+def test_a_checkpoint_whose_memory_cannot_be_stepped_on_is_refused(
+    memory_checkpoint, tmp_path, spoiled
 ):
+    spoil, message = SPOILED[spoiled]
     payload = torch.load(memory_checkpoint, weights_only=True)
-    _spoiled_history(payload, how)
+    spoil(payload)
     torch.save(payload, tmp_path / "bad.pt")
-    with pytest.raises(CheckpointError, match="collector history is not a finite float tensor"):
-        load_checkpoint(tmp_path / "bad.pt")
-
-
-def test_a_checkpoint_whose_architecture_and_config_disagree_on_memory_is_refused(
-    memory_checkpoint, tmp_path
-):
-    payload = torch.load(memory_checkpoint, weights_only=True)
-    del payload["architecture"]["obs_history"]
-    torch.save(payload, tmp_path / "bad.pt")
-    with pytest.raises(CheckpointError, match="architecture obs_history is 1, its config's 3"):
-        load_checkpoint(tmp_path / "bad.pt")
-
-
-def test_a_checkpoint_whose_latest_observations_are_not_numbers_is_refused(
-    memory_checkpoint, tmp_path
-):
-    payload = torch.load(memory_checkpoint, weights_only=True)
-    payload["collector"]["obs_raw"] = torch.full_like(payload["collector"]["obs_raw"], math.nan)
-    torch.save(payload, tmp_path / "bad.pt")
-    with pytest.raises(CheckpointError, match="collector obs_raw is not a finite float tensor"):
+    with pytest.raises(CheckpointError, match=message):
         load_checkpoint(tmp_path / "bad.pt")
