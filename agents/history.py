@@ -30,10 +30,6 @@ class ObservationHistory:
     def __init__(self, length: int, num_envs: int, obs_dim: int) -> None:
         self.frames = np.zeros((num_envs, length, obs_dim), np.float32)
 
-    @property
-    def length(self) -> int:
-        return self.frames.shape[1]
-
     def restart(self, obs: np.ndarray, rows: np.ndarray | None = None) -> None:
         """New episodes in ``rows`` (every env when None), at their first observations ``obs``
         (one per row): every frame is that observation."""
@@ -55,11 +51,9 @@ class ObservationHistory:
         frames[:, -1] = obs
         return frames
 
-    def state_dict(self) -> dict[str, Any]:
-        return {"frames": self.frames.copy()}
-
-    def load_state_dict(self, state: dict[str, Any]) -> None:
-        frames = np.asarray(state["frames"], np.float32)
+    def load(self, frames: np.ndarray) -> None:
+        """Saved frames (a checkpoint's) in place of these; ValueError if their shape differs."""
+        frames = np.asarray(frames, np.float32)
         if frames.shape != self.frames.shape:
             raise ValueError(
                 f"observation history of shape {frames.shape}, this run's is {self.frames.shape}"

@@ -143,7 +143,7 @@ class RolloutCollector:
         self.ep_length = state["ep_length"].numpy().copy()
         self.episodes = int(state["episodes"])
         if "history" in state:
-            self.history.load_state_dict({"frames": state["history"].numpy()})
+            self.history.load(state["history"].numpy())
         else:  # a checkpoint from before the history: its networks saw the latest obs alone
             self.history.restart(self.obs_raw)
 

@@ -38,7 +38,7 @@ def test_a_stack_starts_with_its_first_observation_everywhere_and_drops_its_olde
     assert history.frames[:, :, 0].tolist() == [[0, 0, 0], [6, 7, 8]]
     assert flat(history.frames).shape == (2, K)
     with pytest.raises(ValueError, match="observation history of shape"):
-        history.load_state_dict({"frames": np.zeros((2, K + 1, 1))})
+        history.load(np.zeros((2, K + 1, 1)))
 
 
 def _expected_stack(newest: np.ndarray, starts: np.ndarray, t: int) -> np.ndarray:
