@@ -207,7 +207,7 @@ def _field_problem(payload: dict[str, Any]) -> str | None:
     for key in ("global_step", "updates"):
         if not _is_int(counters.get(key)) or counters[key] < 0:
             return f"counters {key} is {counters.get(key)!r}, not a count"
-    return _optional_problem(payload)
+    return _optional_problem(payload, cfg)
 
 
 def _config(config: Any) -> tuple[Config | None, str | None]:
@@ -231,9 +231,10 @@ def _config(config: Any) -> tuple[Config | None, str | None]:
     return cfg, None
 
 
-def _observations_fit(value: Any, shape: tuple[int, ...]) -> bool:
-    """Whether ``value`` is a plain tensor of finite floats of ``shape``: what a run's saved
-    observations must be to be stepped on."""
+def _finite_floats(value: Any, shape: tuple[int, ...]) -> bool:
+    """Whether ``value`` is a plain tensor of finite float32 or float64 values of ``shape``:
+    what a run's saved observations and returns must be to go on from (numpy cannot take
+    bfloat16, a sparse or grad-tracking tensor)."""
     return (
         isinstance(value, torch.Tensor)
         and value.layout == torch.strided
@@ -307,7 +308,7 @@ def _normalizer_problem(state: Any, dims: list[int]) -> str | None:
     return None
 
 
-def _optional_problem(payload: dict[str, Any]) -> str | None:
+def _optional_problem(payload: dict[str, Any], cfg: Config) -> str | None:
     """The fields a training run's checkpoint adds (a shipped policy may lack them)."""
     if "validation" in payload:
         validation, steps = payload["validation"], ("next_step", "best_step", "last_step")
@@ -324,7 +325,7 @@ def _optional_problem(payload: dict[str, Any]) -> str | None:
     if not isinstance(returns, list) or not all(_is_number(r) for r in returns):
         return "recent_returns is not a list of numbers"
     icm = payload.get("icm")
-    if icm is not None and payload["config"].get("algo") != "ppo-icm":
+    if icm is not None and cfg.algo != "ppo-icm":
         problem = _tensors_problem("icm", icm)  # not checked against a module above
         if problem is not None:
             return problem
@@ -348,24 +349,18 @@ def _optional_problem(payload: dict[str, Any]) -> str | None:
         for key in ("obs_raw", "ep_return", "ep_length"):
             if not isinstance(col.get(key), torch.Tensor):
                 return f"collector {key} is not a tensor"
-        cfg, obs_dim = Config.from_dict(payload["config"]), payload["architecture"]["obs_dim"]
+        obs_dim = payload["architecture"]["obs_dim"]
         want = (cfg.num_envs, obs_dim)
-        if not _observations_fit(col["obs_raw"], want):
+        if not _finite_floats(col["obs_raw"], want):
             return f"collector obs_raw is not a finite float tensor of shape {want}"
         if "history" in col or cfg.obs_history > 1:  # none before memory: K = 1, obs_raw's
             want = (cfg.num_envs, cfg.obs_history, obs_dim)
-            if not _observations_fit(col.get("history"), want):
+            if not _finite_floats(col.get("history"), want):
                 return f"collector history is not a finite float tensor of shape {want}"
     if "reward_scaler" in payload:
-        scaler, num_envs = payload["reward_scaler"], payload["config"].get("num_envs")
+        scaler, num_envs = payload["reward_scaler"], cfg.num_envs
         returns = scaler.get("returns") if _is_str_dict(scaler) else None
-        if not (
-            isinstance(returns, torch.Tensor)
-            and returns.is_floating_point()
-            and not returns.requires_grad
-            and tuple(returns.shape) == (num_envs,)
-            and bool(torch.isfinite(returns).all())
-        ):
+        if not _finite_floats(returns, (num_envs,)):
             return f"reward_scaler is not a dict with the {num_envs} envs' finite returns"
         problem = _normalizer_problem(scaler.get("stats"), [1])
         if problem:

@@ -228,6 +228,9 @@ WRONG_CONTENT = {
     "reward_scaler returns 0-d": lambda p: p.update(
         reward_scaler={"returns": torch.tensor(0.0, dtype=torch.float64), "stats": {}}
     ),
+    "reward_scaler returns in bfloat16": lambda p: p.update(
+        reward_scaler={"returns": torch.zeros(32, dtype=torch.bfloat16), "stats": {}}
+    ),
     "reward_scaler returns NaN": lambda p: p.update(
         reward_scaler={"returns": torch.full((32,), float("nan"), dtype=torch.float64), "stats": {}}
     ),
