@@ -116,6 +116,11 @@ class Agent:
         CheckpointError if their shapes differ from this agent's. A walker without memory
         may start one with memory: its networks read the newest observation alone at first
         (``agents.history.widen_to_history``)."""
+        if payload["algo"] == "tqc":
+            raise CheckpointError(
+                "init_from: a tqc walker's critics are quantile critics of state and action; "
+                "a PPO run cannot start from them"
+            )
         theirs, ours = _transferred(payload["architecture"]), _transferred(own_architecture)
         actor, critic = payload["actor"], payload["critic"]
         if theirs["obs_history"] == 1 and ours["obs_history"] > 1:

@@ -267,10 +267,15 @@ def _networks_problem(payload: dict[str, Any], cfg: Config) -> str | None:
     arch = payload["architecture"]
     obs_dim, act_dim = network_input_dim(arch["obs_dim"], cfg.obs_history), arch["act_dim"]
     with torch.device("meta"):
-        modules = {
+        modules: dict[str, torch.nn.Module] = {
             "actor": Actor(obs_dim, act_dim, cfg.actor_hidden, cfg.log_std_init),
             "critic": Critic(obs_dim, cfg.critic_hidden),
         }
+        if cfg.algo == "tqc":  # its critics are sb3-contrib's quantile nets (agents.tqc)
+            del modules["critic"]
+            problem = _tensors_problem("critic", payload["critic"])
+            if problem is not None:
+                return problem
         if cfg.algo == "ppo-icm" and payload.get("icm") is not None:
             modules["icm"] = make_icm(cfg, obs_dim, act_dim)
     for name, module in modules.items():

@@ -16,7 +16,7 @@ from typing import Any
 from agents.errors import UsageError
 from bipedal_mj.domain import STUDY_RANGES
 
-ALGOS = ("ppo", "ppo-icm")
+ALGOS = ("ppo", "ppo-icm", "tqc")
 ICM_VARIANTS = ("forward", "pathak")
 # Evaluation seeds: the reported tables use the test episodes; checkpoints, fine-tunes and
 # settings are chosen on the validation episodes, which share none of them (each episode's
@@ -31,13 +31,17 @@ POSITIVE_INT_FIELDS = (
     "icm_feature_dim",
     "validate_episodes",
     "obs_history",
+    "buffer_size",
+    "gradient_steps",
 )
 THREAD_FIELDS = ("torch_threads", "env_threads")  # 0: picked from the machine (agents.threads)
 
 
 @dataclass
 class Config:
-    """Hyperparameters of one PPO / PPO+ICM run.
+    """Hyperparameters of one PPO / PPO+ICM run, or of one TQC run (``algo`` tqc: the
+    off-policy section's fields, the run's, the networks', ``gamma``, ``fall_reward``,
+    ``obs_history`` and the learning-rate fields; ``agents.tqc``).
 
     How the study's numbers are read (``study`` preset):
 
@@ -53,7 +57,8 @@ class Config:
 
     # --- run ---------------------------------------------------------------------------
     algo: str = "ppo"
-    """``ppo`` or ``ppo-icm`` (PPO plus intrinsic curiosity reward)."""
+    """``ppo``, ``ppo-icm`` (PPO plus intrinsic curiosity reward) or ``tqc`` (sb3-contrib's
+    Truncated Quantile Critics, off-policy; ``agents.tqc``, the ``zoo`` extra)."""
     env_id: str = "PlanarBiped-v1"
     """Gymnasium env id; needs a 1-D Box observation and a Box action space."""
     env_kwargs: dict[str, Any] = field(default_factory=dict)
@@ -102,11 +107,13 @@ class Config:
     """Transitions per update (see class docstring); must be a multiple of ``num_envs``."""
     minibatch_size: int = 256
     """Transitions per Adam step inside an epoch (not in the study); must divide
-    ``batch_size``."""
+    ``batch_size``. With ``tqc``: the transitions drawn from the replay buffer per gradient
+    step."""
     update_epochs: int = 10
     """Passes over the batch per update (the study's "epochs per batch")."""
     actor_lr: float = 1e-4
-    """Adam learning rate of the actor (mean network and log sigma)."""
+    """Adam learning rate of the actor (mean network and log sigma); with ``tqc`` of actor,
+    critics and entropy coefficient alike (``critic_lr`` must equal it)."""
     critic_lr: float = 2e-4
     """Adam learning rate of the critic."""
     gamma: float = 0.95
@@ -170,6 +177,20 @@ class Config:
     out). None = the env's. Training only: logged returns, evaluation and scores stay the env's
     rewards."""
 
+    # --- off-policy (algo = tqc) -------------------------------------------------------------
+    buffer_size: int = 1_000_000
+    """Transitions the replay buffer holds (RL Zoo's TQC on BipedalWalkerHardcore-v3)."""
+    learning_starts: int = 10_000
+    """Env steps of uniformly random actions that fill the buffer before the first gradient
+    step."""
+    tau: float = 0.01
+    """Polyak coefficient of the target critics' soft update, per gradient step."""
+    gradient_steps: int = 1
+    """Gradient steps after each vector step (of ``num_envs`` transitions)."""
+    top_quantiles_to_drop: int = 2
+    """TQC's truncation: the largest quantiles of each critic net left out of the target
+    (sb3-contrib's ``top_quantiles_to_drop_per_net``, 2 of its 25)."""
+
     # --- curiosity (algo = ppo-icm) ------------------------------------------------------------
     icm_variant: str = "forward"
     """``forward``: the study's module, a forward model f(s, a) -> s' on standardized states;
@@ -224,17 +245,19 @@ class Config:
             value = getattr(self, name)
             if not isinstance(value, int) or isinstance(value, bool) or value < 0:
                 raise UsageError(f"{name} must be an integer >= 0 (0: picked), got {value!r}")
-        if self.batch_size % self.num_envs:
+        if self.algo != "tqc" and self.batch_size % self.num_envs:  # PPO's rollout
             raise UsageError(
                 f"batch_size ({self.batch_size}) must be a multiple of num_envs ({self.num_envs})"
             )
-        if self.batch_size % self.minibatch_size:
+        if self.algo != "tqc" and self.batch_size % self.minibatch_size:
             raise UsageError(
                 f"minibatch_size ({self.minibatch_size}) must divide batch_size ({self.batch_size})"
             )
         if not 0.0 < self.gamma <= 1.0 or not 0.0 <= self.gae_lambda <= 1.0:
             raise UsageError("gamma must be in (0, 1] and gae_lambda in [0, 1]")
         self._check_numbers()
+        if self.algo == "tqc":
+            self._check_tqc()
         if not isinstance(self.env_kwargs, dict) or not all(
             isinstance(k, str) for k in self.env_kwargs
         ):
@@ -246,6 +269,31 @@ class Config:
         except (TypeError, ValueError) as err:
             raise UsageError(f"env_kwargs must be plain JSON values: {err}") from None
         return self
+
+    def _check_tqc(self) -> None:
+        """What TQC cannot do of the PPO settings a user may expect it to take."""
+        if self.critic_lr != self.actor_lr:
+            raise UsageError(
+                "tqc takes one learning rate (sb3-contrib's): give --critic-lr as --actor-lr"
+            )
+        for name in ("normalize_obs", "normalize_rewards"):
+            if getattr(self, name):
+                raise UsageError(f"tqc does not standardize: give --no-{name.replace('_', '-')}")
+        if self.init_from is not None:
+            raise UsageError("tqc starts from fresh networks: drop --init-from")
+        if not isinstance(self.learning_starts, int) or self.learning_starts < 0:
+            raise UsageError(
+                f"learning_starts must be an integer >= 0, got {self.learning_starts!r}"
+            )
+        if (
+            not isinstance(self.top_quantiles_to_drop, int)
+            or not 0 <= self.top_quantiles_to_drop < 25
+        ):
+            raise UsageError(
+                "top_quantiles_to_drop must be an integer in [0, 25), got "
+                f"{self.top_quantiles_to_drop!r}"
+            )
+        _check_float("tau", self.tau, low=0.0, high=1.0, open_low=True)
 
     def _check_numbers(self) -> None:
         """The float fields finite and in range, the layer widths positive (the command line
@@ -340,6 +388,26 @@ PRESETS["solve-randomized"] = dataclasses.replace(
 # reached 300 later (median 3.63M steps against 2.38M): it stays a candidate, not the
 # recommended preset.
 PRESETS["solve-quick"] = dataclasses.replace(PRESETS["solve"], anneal_steps=3_000_000, lr_end=0.1)
+# RL Zoo's TQC for BipedalWalkerHardcore-v3 (rl_zoo3 2.9.2's tqc.yml, "almost tuned" there; its
+# benchmark: 235 after 2M steps): one env, one gradient step per step, the rate annealed to 0,
+# 400-300 networks, no standardization; validation every 100k steps and checkpoints (model,
+# buffer, envs: hundreds of MB) every 15 minutes.
+PRESETS["tqc"] = Config(
+    algo="tqc",
+    env_id="PlanarBipedHardcore-v1",
+    total_steps=2_000_000,
+    num_envs=1,
+    minibatch_size=256,
+    actor_lr=7.3e-4,
+    critic_lr=7.3e-4,
+    gamma=0.99,
+    anneal_lr=True,
+    actor_hidden=(400, 300),
+    critic_hidden=(400, 300),
+    normalize_obs=False,
+    checkpoint_every=900.0,
+    validate_every=100_000,
+)
 # The shipped ``ppo-icm`` walker's settings: the solve preset with Pathak et al.'s curiosity
 # module (encoder, inverse and forward model) at eta 0.001 (sweeps/icm_eta.yaml: at the study's
 # eta 0.1 the bonus on standardized observations is 30-60 % of the env reward per step). Chosen

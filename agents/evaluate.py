@@ -104,6 +104,11 @@ def load_policy(path: str | Path, deterministic: bool = True, seed: int = 0) -> 
     """Policy from a checkpoint file or run directory, and the checkpoint's payload."""
     payload = load_checkpoint(path)
     cfg = Config.from_dict(payload["config"])
+    if cfg.algo == "tqc" and not deterministic:
+        raise UsageError(
+            "a tqc walker plays deterministically only: its exploration noise depends on the "
+            "state, which this policy does not model (drop --stochastic)"
+        )
     arch = payload["architecture"]
     input_dim = network_input_dim(arch["obs_dim"], cfg.obs_history)
     actor = Actor(input_dim, arch["act_dim"], cfg.actor_hidden, cfg.log_std_init)

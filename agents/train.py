@@ -417,10 +417,10 @@ def train(
     Ray Tune, which may stop the run there.
     """
     if resume:
-        run = Run.resume(run_dir, cfg.total_steps, log=log)
-    else:
-        run = Run.start(cfg, run_dir, log=log)
-    return _drive(run, progress, log, on_update)
+        return _continue(run_dir, cfg.total_steps, progress, log, on_update)
+    if cfg.algo == "tqc":
+        return _train_tqc(cfg, run_dir, log=log)
+    return _drive(Run.start(cfg, run_dir, log=log), progress, log, on_update)
 
 
 def resume(
@@ -432,7 +432,31 @@ def resume(
     on_update: Callable[[dict[str, Any]], None] | None = None,
 ) -> dict[str, Any]:
     """Continue the run saved in ``run_dir`` to its end, or to ``total_steps`` env steps."""
+    return _continue(run_dir, total_steps, progress, log, on_update)
+
+
+def _continue(
+    run_dir: str | Path,
+    total_steps: int | None,
+    progress: bool,
+    log: Callable[[str], None],
+    on_update: Callable[[dict[str, Any]], None] | None,
+) -> dict[str, Any]:
+    latest = Path(run_dir) / CHECKPOINT_NAME
+    if latest.exists():
+        payload = load_checkpoint(latest)
+        if payload["algo"] == "tqc":  # its state is SB3's, beside the checkpoint (agents.tqc)
+            cfg = Config.from_dict(payload["config"])
+            cfg = cfg if total_steps is None else cfg.replace(total_steps=total_steps)
+            return _train_tqc(cfg, run_dir, resume=True, log=log)
     return _drive(Run.resume(run_dir, total_steps, log=log), progress, log, on_update)
+
+
+def _train_tqc(cfg: Config, run_dir: str | Path, **kwargs: Any) -> dict[str, Any]:
+    """A TQC run (``agents.tqc``; imported here: it needs the ``zoo`` extra)."""
+    from agents.tqc import train_tqc
+
+    return train_tqc(cfg, run_dir, **kwargs)
 
 
 def _drive(

@@ -1,0 +1,451 @@
+"""TQC, the off-policy learner (``--algo tqc``): sb3-contrib's Truncated Quantile Critics on
+the native vector env, with this package's fall shaping, memory, validation and checkpoints.
+
+RL Zoo's best hardcore walker is a TQC (235 after 2M steps; ``docs/hardcore/README.md``), and
+sb3-contrib's is a well-kept implementation, so the learning is theirs and this module is the
+run around it:
+
+* ``LearnerView`` is what the learner sees of the envs: the stack of the latest
+  ``obs_history`` observations (``agents.history``, reset at each episode's start) and the
+  training reward, ``fall_reward`` in place of a fall's -100. It logs every finished episode
+  with the env's own return, so ``episodes.csv`` holds Box2D's scores as a PPO run's does.
+* Every ``validate_every`` steps the actor's mean plays the validation episodes; the best is
+  kept as ``best.pt``.
+* Every ``checkpoint_every`` seconds the run saves its model (networks, optimizers, entropy
+  coefficient), its replay buffer and its envs' episodes in a new ``tqc-state-STEP`` folder,
+  then names that folder in ``checkpoint.pt`` (written atomically): a run killed at any moment
+  resumes from the last complete state (``--resume``) with the episodes under way. Its random
+  draws from then on are not those of an uninterrupted run.
+* The walker files (``checkpoint.pt``, ``best.pt``) are in the agents' format: the SB3 actor's
+  mean, tanh(mu(s)), is exactly ``agents.networks.Actor``, so a TQC walker evaluates, records
+  and ships by name without SB3 installed. It plays deterministically only (its exploration
+  noise depends on the state, which ``agents.evaluate.Policy`` does not model).
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+import time
+from collections import deque
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import torch
+
+from agents import threads
+from agents.agent import architecture
+from agents.checkpoint import (
+    BEST_NAME,
+    CHECKPOINT_NAME,
+    FORMAT_VERSION,
+    load_checkpoint,
+    save_checkpoint,
+)
+from agents.config import Config
+from agents.errors import CheckpointError, UsageError
+from agents.history import ObservationHistory, flat
+from agents.networks import Actor
+from agents.normalizer import IdentityNormalizer
+from agents.rollout import Episode
+from agents.run_log import RunLog
+from agents.threads import pick_threads, using_torch_threads
+from agents.validation import Validation
+from agents.vecenv import check_spaces, get_env_state, make_vector_env, set_env_state
+
+try:
+    from sb3_contrib import TQC
+    from stable_baselines3.common.callbacks import BaseCallback
+    from stable_baselines3.common.vec_env import VecEnvWrapper
+
+    from bipedal_mj.sb3 import PlanarBipedVecEnv
+except ImportError as err:  # an extra: say how to get it
+    raise ImportError(
+        'algo tqc needs sb3-contrib: pip install -e ".[zoo]" (or pip install sb3-contrib)'
+    ) from err
+
+STATE_PREFIX = "tqc-state-"  # a saved model, replay buffer and envs: STATE_PREFIX + step
+MODEL_FILE, BUFFER_FILE = "model.zip", "replay_buffer.pkl"
+RECENT_EPISODES = 100  # the window of ``recent_returns``, as a PPO run's
+LOG_EVERY = 10_000  # env steps between updates.csv rows
+
+
+class LearnerView(VecEnvWrapper):
+    """The envs as the learner sees them: stacked observations and the shaped reward; and the
+    run's record of each finished episode (in ``finished`` until the run logs them)."""
+
+    def __init__(self, venv: PlanarBipedVecEnv, obs_history: int, fall_reward: float | None):
+        low, high = venv.observation_space.low, venv.observation_space.high
+        space = gym.spaces.Box(np.tile(low, obs_history), np.tile(high, obs_history))
+        super().__init__(venv, observation_space=space)
+        self.history = ObservationHistory(obs_history, venv.num_envs, low.shape[0])
+        self.fall_reward = fall_reward
+        self.returns = np.zeros(venv.num_envs)  # the env's rewards, as scored
+        self.lengths = np.zeros(venv.num_envs, np.int64)
+        self.global_step = self.episodes = 0
+        self.finished: list[Episode] = []
+
+    def reset(self) -> np.ndarray:
+        obs = self.venv.reset()
+        self.history.restart(obs)
+        self.returns[:], self.lengths[:] = 0.0, 0
+        return self.stacked
+
+    def step_wait(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[dict[str, Any]]]:
+        obs, reward, dones, infos = self.venv.step_wait()
+        self.history.push(obs)
+        self.returns += reward
+        self.lengths += 1
+        self.global_step += self.num_envs
+        shaped = reward.copy()
+        for i in np.flatnonzero(dones):
+            info = infos[i]
+            terminated = not info.get("TimeLimit.truncated", False)
+            fallen = bool(info.get("fallen", terminated and reward[i] <= -100))
+            if fallen and self.fall_reward is not None:
+                shaped[i] = self.fall_reward
+            # The finished episode's last stack (SB3 bootstraps a time limit's from it); the
+            # row then starts its next episode.
+            last = self.history.with_last(info["terminal_observation"][None], np.array([i]))
+            info["terminal_observation"] = flat(last)[0]
+            self.finished.append(
+                Episode(
+                    episode=self.episodes,
+                    global_step=self.global_step,
+                    env_index=int(i),
+                    ret=float(self.returns[i]),
+                    length=int(self.lengths[i]),
+                    fallen=fallen,
+                    terminated=terminated,
+                )
+            )
+            self.episodes += 1
+            self.returns[i], self.lengths[i] = 0.0, 0
+        starting = np.flatnonzero(dones)
+        self.history.restart(obs[starting], starting)
+        return self.stacked, shaped, dones, infos
+
+    @property
+    def stacked(self) -> np.ndarray:
+        """The current observations as the learner takes them."""
+        return flat(self.history.frames).copy()
+
+    def state_dict(self) -> dict[str, Any]:
+        return {
+            "frames": torch.from_numpy(self.history.frames.copy()),
+            "returns": torch.from_numpy(self.returns.copy()),
+            "lengths": torch.from_numpy(self.lengths.copy()),
+            "global_step": self.global_step,
+            "episodes": self.episodes,
+        }
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        self.history.load(state["frames"].numpy())
+        self.returns = state["returns"].numpy().astype(np.float64).copy()
+        self.lengths = state["lengths"].numpy().astype(np.int64).copy()
+        self.global_step, self.episodes = int(state["global_step"]), int(state["episodes"])
+
+
+class LearningRate:
+    """The learning rate for SB3's progress (1 at the start, 0 at ``total_steps``): constant,
+    or with ``anneal_lr`` linear from ``actor_lr`` to ``lr_end`` of it over ``anneal_steps``
+    (0: ``total_steps``), as a PPO run's rates."""
+
+    def __init__(self, cfg: Config) -> None:
+        self.lr, self.anneal, self.end = cfg.actor_lr, cfg.anneal_lr, cfg.lr_end
+        self.total, self.planned = cfg.total_steps, cfg.anneal_steps or cfg.total_steps
+
+    def __call__(self, progress_remaining: float) -> float:
+        if not self.anneal:
+            return self.lr
+        step = (1.0 - progress_remaining) * self.total
+        return self.lr * (self.end + (1.0 - self.end) * (1.0 - min(1.0, step / self.planned)))
+
+
+def agents_actor(model: TQC, cfg: Config, input_dim: int, act_dim: int) -> Actor:
+    """The TQC actor's mean as an ``agents.networks.Actor`` (the same layers and tanh; its
+    log sigma, which TQC computes from the state, is left at 0 and not used)."""
+    actor = Actor(input_dim, act_dim, cfg.actor_hidden)
+    state = model.actor.state_dict()
+    ours = {
+        f"net.{k[len('latent_pi.') :]}": v for k, v in state.items() if k.startswith("latent_pi.")
+    }
+    out = 2 * len(cfg.actor_hidden)  # net's last Linear: after each hidden Linear and ReLU
+    ours[f"net.{out}.weight"], ours[f"net.{out}.bias"] = state["mu.weight"], state["mu.bias"]
+    ours["log_std"] = torch.zeros(act_dim)
+    actor.load_state_dict(ours)
+    return actor
+
+
+class TQCRun:
+    """One TQC run in ``run_dir``: ``TQCRun.start`` (a new folder) or ``TQCRun.resume``."""
+
+    def __init__(self, cfg: Config, run_dir: Path, log: Callable[[str], None]) -> None:
+        self.cfg, self.run_dir, self._say = cfg.validate(), run_dir, log
+        (run_dir / "config.json").write_text(json.dumps(cfg.to_dict(), indent=2) + "\n")
+        env_threads, torch_threads, picked = pick_threads(
+            cfg.env_threads, cfg.torch_threads, cfg.num_envs
+        )
+        log(picked)
+        torch.set_num_threads(torch_threads)
+        self.envs = make_vector_env(cfg.env_id, cfg.num_envs, cfg.seed, env_threads, cfg.env_kwargs)
+        self.obs_dim, self.act_dim = check_spaces(self.envs)
+        self.architecture = architecture(cfg, self.obs_dim, self.act_dim)
+        self.view = LearnerView(PlanarBipedVecEnv(self.envs), cfg.obs_history, cfg.fall_reward)
+        self.validation = Validation(cfg) if cfg.validate_every else None
+        self.recent: deque[float] = deque(maxlen=RECENT_EPISODES)
+        self.model: TQC | None = None
+        self._log: RunLog | None = None
+        self._clock = self._last_save = time.monotonic()
+        self._start_step = 0
+        self._next_log = LOG_EVERY
+
+    @classmethod
+    def start(cls, cfg: Config, run_dir: str | Path, log: Callable[[str], None] = print) -> TQCRun:
+        run_dir = Path(run_dir)
+        if (run_dir / CHECKPOINT_NAME).exists():
+            raise UsageError(
+                f"{run_dir} already holds a run; use --resume {run_dir} to continue "
+                "it, or choose another --out"
+            )
+        run_dir.mkdir(parents=True, exist_ok=True)
+        run = cls(cfg, run_dir, log)
+        try:
+            run.model = TQC(
+                "MlpPolicy", run.view, learning_rate=LearningRate(cfg),
+                buffer_size=cfg.buffer_size, learning_starts=cfg.learning_starts,
+                batch_size=cfg.minibatch_size, tau=cfg.tau, gamma=cfg.gamma, train_freq=1,
+                gradient_steps=cfg.gradient_steps,
+                top_quantiles_to_drop_per_net=cfg.top_quantiles_to_drop,
+                policy_kwargs={"net_arch": {"pi": list(cfg.actor_hidden),
+                                            "qf": list(cfg.critic_hidden)}},
+                seed=cfg.seed, device="cpu",
+            )  # fmt: skip
+            run.model._last_obs = run.view.reset()  # noqa: SLF001 (SB3 starts from it)
+            run._log = RunLog(run_dir)
+        except Exception:
+            run.close()
+            raise
+        return run
+
+    @classmethod
+    def resume(
+        cls, run_dir: str | Path, total_steps: int | None = None, log: Callable[[str], None] = print
+    ) -> TQCRun:
+        run_dir = Path(run_dir)
+        payload = load_checkpoint(run_dir / CHECKPOINT_NAME)
+        cfg = Config.from_dict(payload["config"])
+        if total_steps is not None:
+            cfg = cfg.replace(total_steps=total_steps)
+        state_dir = run_dir / str(payload.get("tqc_state", ""))
+        if not payload.get("tqc_state") or not (state_dir / MODEL_FILE).exists():
+            raise CheckpointError(f"{run_dir / CHECKPOINT_NAME} names no saved TQC state")
+        run = cls(cfg, run_dir, log)
+        try:
+            rate = LearningRate(cfg)  # the saved one's total may have been extended
+            run.model = TQC.load(
+                state_dir / MODEL_FILE, env=run.view, device="cpu", force_reset=False,
+                custom_objects={"learning_rate": rate, "lr_schedule": rate},
+            )  # fmt: skip
+            run.model.load_replay_buffer(state_dir / BUFFER_FILE)
+            run.view.load_state_dict(payload["view"])
+            obs = set_env_state(run.envs, payload["env_state"])
+            if not np.array_equal(obs, run.view.history.frames[:, -1]):
+                log("warning: the envs did not replay to the saved state; episodes differ")
+                run.view.history.frames[:, -1] = obs
+            run.model._last_obs = run.view.stacked  # noqa: SLF001
+            run.recent.extend(payload.get("recent_returns", []))
+            if run.validation is not None and "validation" in payload:
+                run.validation.load_state_dict(payload["validation"])
+            counters = payload["counters"]
+            run._log = RunLog(
+                run_dir,
+                resumed_at=(counters["episodes"], counters["updates"], counters["global_step"]),
+            )
+            run._start_step = run.view.global_step
+            run._next_log = (run.view.global_step // LOG_EVERY + 1) * LOG_EVERY
+        except Exception:
+            run.close()
+            raise
+        return run
+
+    # -- the learning, through SB3's loop ------------------------------------------------------
+
+    def learn(self) -> dict[str, Any]:
+        """Train to ``total_steps``, with validations and checkpoints; the run's summary."""
+        remaining = self.cfg.total_steps - self.model.num_timesteps
+        if remaining > 0:
+            self.model.learn(
+                remaining, callback=_Hook(self), log_interval=None, reset_num_timesteps=False
+            )
+        if self.validation is not None and self.validation.due(self.view.global_step, True):
+            self.validate()
+        self.save()
+        return self.summary()
+
+    def after_step(self) -> None:
+        """SB3's callback after each vector step: logs, validation and checkpoint when due."""
+        self._log.episodes(self.view.finished, time.monotonic() - self._clock)
+        self.recent.extend(ep.ret for ep in self.view.finished)
+        self.view.finished.clear()
+        if self.view.global_step >= self._next_log:
+            self._log_update()
+        if self.validation is not None and self.validation.due(self.view.global_step, False):
+            self.validate()
+        if time.monotonic() - self._last_save >= self.cfg.checkpoint_every:
+            self.save()
+
+    def _log_update(self) -> None:
+        self._next_log += LOG_EVERY
+        values = self.model.logger.name_to_value  # SB3 keeps the last train() values there
+        elapsed = time.monotonic() - self._clock
+        nan = float("nan")
+        self._log.update(
+            {
+                "update": self.model._n_updates,  # noqa: SLF001 (gradient steps so far)
+                "global_step": self.view.global_step,
+                "episodes": self.view.episodes,
+                "time_s": elapsed,
+                "steps_per_second": (self.view.global_step - self._start_step) / max(elapsed, 1e-9),
+                **dict.fromkeys(("value", "value_target", "advantage", "approx_kl"), nan),
+                "entropy": nan,
+                "policy_loss": float(values.get("train/actor_loss", nan)),
+                "value_loss": float(values.get("train/critic_loss", nan)),
+                "clip_fraction": nan,
+                "explained_variance": nan,
+                "intrinsic_reward": 0.0,
+                "icm_forward_loss": nan,
+                "icm_inverse_loss": nan,
+            },
+            curiosity=False,
+        )
+        self._log.flush()  # for whoever reads the logs between the (rare) checkpoints
+
+    def validate(self) -> None:
+        began = time.monotonic()
+        with using_torch_threads(threads.INFERENCE_TORCH_THREADS):
+            actor = agents_actor(
+                self.model, self.cfg, self.view.observation_space.shape[0], self.act_dim
+            )
+            result = self.validation.play(actor, IdentityNormalizer((self.obs_dim,))).summary()
+        step = self.view.global_step
+        best = self.validation.record(step, result["average"])
+        seconds = time.monotonic() - began
+        self._clock += seconds
+        self._log.validation(
+            {
+                "update": self.model._n_updates,  # noqa: SLF001
+                "global_step": step,
+                "time_s": time.monotonic() - self._clock,
+                "average": result["average"],
+                "passing_rate": result["passing_rate"],
+                "best": int(best),
+                "seconds": seconds,
+            }
+        )
+        self._say(f"{step} steps: validation {result['average']:.1f}" + (" (best)" if best else ""))
+        if best:
+            save_checkpoint(self.run_dir / BEST_NAME, self.walker())
+
+    # -- files ---------------------------------------------------------------------------------
+
+    def walker(self) -> dict[str, Any]:
+        """The run's walker in the agents' checkpoint format (``agents.checkpoint``)."""
+        cfg, input_dim = self.cfg, self.view.observation_space.shape[0]
+        return {
+            "format_version": FORMAT_VERSION,
+            "env_id": cfg.env_id,
+            "algo": cfg.algo,
+            "config": cfg.to_dict(),
+            "architecture": self.architecture,
+            "actor": agents_actor(self.model, cfg, input_dim, self.act_dim).state_dict(),
+            "critic": {k: v.clone() for k, v in self.model.critic.state_dict().items()},
+            "normalizer": IdentityNormalizer((self.obs_dim,)).state_dict(),
+            "counters": {
+                "global_step": self.view.global_step,
+                "updates": self.model._n_updates,  # noqa: SLF001
+                "episodes": self.view.episodes,
+            },
+            "recent_returns": list(self.recent),
+            **({"validation": self.validation.state_dict()} if self.validation else {}),
+        }
+
+    def save(self) -> None:
+        """The model, buffer and envs in a new state folder, then ``checkpoint.pt`` naming it
+        (atomic), then the older folders removed."""
+        step = self.view.global_step
+        name = f"{STATE_PREFIX}{step:012d}"
+        state_dir = self.run_dir / name
+        state_dir.mkdir(exist_ok=True)
+        self.model.save(state_dir / MODEL_FILE)
+        self.model.save_replay_buffer(state_dir / BUFFER_FILE)
+        self._log.flush()
+        payload = self.walker()
+        payload.update(
+            tqc_state=name, view=self.view.state_dict(), env_state=get_env_state(self.envs)
+        )
+        save_checkpoint(self.run_dir / CHECKPOINT_NAME, payload)
+        for old in self.run_dir.glob(f"{STATE_PREFIX}*"):
+            if old.name != name:
+                shutil.rmtree(old)
+        self._last_save = time.monotonic()
+
+    def summary(self) -> dict[str, Any]:
+        elapsed = time.monotonic() - self._clock
+        return {
+            "run_dir": str(self.run_dir),
+            "global_step": self.view.global_step,
+            "updates": self.model._n_updates,  # noqa: SLF001
+            "episodes": self.view.episodes,
+            "train_seconds": elapsed,
+            "steps_per_second": (self.view.global_step - self._start_step) / max(elapsed, 1e-9),
+            "recent_mean_return": float(np.mean(self.recent)) if self.recent else float("nan"),
+            **(
+                {"best_validation": self.validation.best, "best_step": self.validation.best_step}
+                if self.validation
+                else {}
+            ),
+        }
+
+    def close(self) -> None:
+        if self._log is not None:
+            self._log.close()
+        self.envs.close()
+
+
+class _Hook(BaseCallback):
+    def __init__(self, run: TQCRun) -> None:
+        super().__init__()
+        self.run = run
+
+    def _on_step(self) -> bool:
+        self.run.after_step()
+        return True
+
+
+def train_tqc(
+    cfg: Config,
+    run_dir: str | Path,
+    *,
+    resume: bool = False,
+    log: Callable[[str], None] = print,
+) -> dict[str, Any]:
+    """Train (or continue, with ``resume``: then only ``cfg.total_steps`` is read) the TQC run
+    in ``run_dir`` to its end; its summary."""
+    run = (
+        TQCRun.resume(run_dir, cfg.total_steps, log) if resume else TQCRun.start(cfg, run_dir, log)
+    )
+    try:
+        summary = run.learn()
+    finally:
+        run.close()
+    log(
+        f"trained {summary['global_step']} steps ({summary['episodes']} episodes) in "
+        f"{summary['train_seconds']:.1f} s, {summary['steps_per_second']:.0f} steps/s; recent "
+        f"mean return {summary['recent_mean_return']:.1f}; checkpoint "
+        f"{Path(run_dir) / CHECKPOINT_NAME}"
+    )
+    return summary

@@ -1,0 +1,171 @@
+"""The off-policy learner (agents.tqc): what it sees of the envs, its walker in the agents'
+format, and a run that is killed and goes on."""
+
+import shutil
+
+import numpy as np
+import pytest
+import torch
+
+pytest.importorskip("sb3_contrib", reason='needs sb3-contrib (pip install -e ".[zoo]")')
+
+from agents.checkpoint import BEST_NAME, CHECKPOINT_NAME, load_checkpoint  # noqa: E402
+from agents.config import SPLIT_SEEDS, get_preset  # noqa: E402
+from agents.errors import CheckpointError, UsageError  # noqa: E402
+from agents.evaluate import evaluate, load_policy  # noqa: E402
+from agents.plot import read_columns  # noqa: E402
+from agents.tqc import STATE_PREFIX, TQC, LearnerView, agents_actor  # noqa: E402
+from agents.train import resume, train  # noqa: E402
+from agents.vecenv import make_vector_env  # noqa: E402
+from bipedal_mj.sb3 import PlanarBipedVecEnv  # noqa: E402
+
+ENV = "PlanarBiped-v1"
+
+
+def view_and_twin(k: int, fall_reward: float | None, n: int = 3):
+    """A LearnerView and a plain adapter over envs with the same seeds."""
+    make = lambda: PlanarBipedVecEnv(make_vector_env(ENV, n, seed=5))  # noqa: E731
+    return LearnerView(make(), k, fall_reward), make()
+
+
+def test_learner_view_stacks_shapes_rewards_and_logs_the_envs_returns():
+    k, n = 3, 3
+    view, twin = view_and_twin(k, fall_reward=-7.0, n=n)
+    stacked, raw = view.reset(), twin.reset()
+    frames = [[o] * k for o in raw]  # the stacks by hand: a new episode fills every slot
+    assert view.observation_space.shape == (24 * k,)
+    np.testing.assert_array_equal(stacked, [np.concatenate(f) for f in frames])
+    rng = np.random.default_rng(0)
+    returns, ended = np.zeros(n), []
+    for _ in range(400):
+        actions = rng.uniform(-1, 1, (n, 4)).astype(np.float32)
+        view.step_async(actions)
+        twin.step_async(actions)
+        stacked, shaped, dones, infos = view.step_wait()
+        raw, reward, twin_dones, twin_infos = twin.step_wait()
+        np.testing.assert_array_equal(dones, twin_dones)
+        returns += reward
+        for i in range(n):
+            if dones[i]:
+                last = [*frames[i][1:], twin_infos[i]["terminal_observation"]]
+                np.testing.assert_array_equal(
+                    infos[i]["terminal_observation"], np.concatenate(last)
+                )
+                fell = bool(twin_infos[i]["fallen"])
+                assert shaped[i] == (-7.0 if fell else reward[i])
+                ended.append((returns[i], fell))
+                returns[i], frames[i] = 0.0, [raw[i]] * k
+            else:
+                assert shaped[i] == reward[i]
+                frames[i] = [*frames[i][1:], raw[i]]
+        np.testing.assert_array_equal(stacked, [np.concatenate(f) for f in frames])
+    assert any(fell for _, fell in ended), "random actions should fall within 400 steps"
+    logged = [(ep.ret, ep.fallen) for ep in view.finished]
+    assert len(logged) == len(ended) and view.episodes == len(ended)
+    np.testing.assert_allclose([r for r, _ in logged], [r for r, _ in ended], rtol=1e-6)
+    assert [f for _, f in logged] == [f for _, f in ended]  # the env's return, not the shaped
+    view.close()
+    twin.close()
+
+
+def test_agents_actor_is_the_tqc_actors_deterministic_action():
+    view, twin = view_and_twin(2, None, n=1)
+    twin.close()
+    cfg = get_preset("tqc").replace(actor_hidden=(32, 16), obs_history=2)
+    model = TQC("MlpPolicy", view, policy_kwargs={"net_arch": [32, 16]}, seed=0, device="cpu")
+    obs = np.random.default_rng(1).normal(size=(64, 48)).astype(np.float32)
+    want, _ = model.predict(obs, deterministic=True)
+    with torch.no_grad():
+        got = agents_actor(model, cfg, 48, 4)(torch.from_numpy(obs)).numpy()
+    np.testing.assert_allclose(got, want, atol=1e-6)
+    view.close()
+
+
+def tiny(**changes):
+    return (
+        get_preset("tqc")
+        .replace(
+            env_id=ENV, num_envs=2, total_steps=300, learning_starts=100, buffer_size=1000,
+            actor_hidden=(32, 32), critic_hidden=(32, 32), minibatch_size=32,
+            validate_every=150, validate_episodes=2, checkpoint_every=1e6, torch_threads=1,
+            env_threads=1, obs_history=2, fall_reward=-10.0,
+        )
+        .replace(**changes)
+        .validate()
+    )  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def tiny_run(tmp_path_factory):
+    run_dir = tmp_path_factory.mktemp("tqc") / "run"
+    train(tiny(), run_dir, progress=False, log=lambda _: None)  # dispatches on the algo
+    return run_dir
+
+
+def test_a_run_saves_a_walker_that_evaluates_as_it_validated(tiny_run):
+    payload = load_checkpoint(tiny_run / CHECKPOINT_NAME)
+    assert payload["algo"] == "tqc" and payload["counters"]["global_step"] == 300
+    assert (tiny_run / payload["tqc_state"] / "model.zip").exists()
+    assert [p.name for p in tiny_run.glob(f"{STATE_PREFIX}*")] == [payload["tqc_state"]]
+    rows = read_columns(tiny_run / "validation.csv")
+    assert list(rows["global_step"]) == [150, 300]
+    best = rows["average"][rows["best"] == 1][-1]
+    # The run directory plays its best.pt, the agents' Policy with the stack of 2.
+    result = evaluate(tiny_run, 2, seed=SPLIT_SEEDS["validation"], env_id=ENV)
+    assert result.summary()["average"] == pytest.approx(best, abs=1e-4)
+
+
+def test_a_tqc_walker_refuses_stochastic_play_and_ppo_starts(tiny_run, tmp_path):
+    with pytest.raises(UsageError, match="deterministically only"):
+        load_policy(tiny_run / BEST_NAME, deterministic=False)
+    cfg = get_preset("solve").replace(init_from=str(tiny_run / BEST_NAME), total_steps=4096)
+    with pytest.raises(CheckpointError, match="quantile critics"):
+        train(cfg, tmp_path / "ppo", progress=False, log=lambda _: None)
+
+
+def test_a_killed_run_goes_on_from_its_last_state(tiny_run, tmp_path):
+    run_dir = tmp_path / "run"
+    shutil.copytree(tiny_run, run_dir)
+    (run_dir / f"{STATE_PREFIX}000000000999").mkdir()  # a save that was killed half-way
+    episodes_before = read_columns(run_dir / "episodes.csv")["episode"]
+    summary = resume(run_dir, 400, progress=False, log=lambda _: None)
+    assert summary["global_step"] == 400
+    payload = load_checkpoint(run_dir / CHECKPOINT_NAME)
+    assert payload["counters"]["global_step"] == 400
+    model = TQC.load(run_dir / payload["tqc_state"] / "model.zip", device="cpu")
+    assert model.num_timesteps == 400
+    assert [p.name for p in run_dir.glob(f"{STATE_PREFIX}*")] == [payload["tqc_state"]]
+    episodes = read_columns(run_dir / "episodes.csv")["episode"]
+    assert list(episodes[: len(episodes_before)]) == list(episodes_before)
+    assert list(episodes) == list(range(len(episodes)))  # numbered on, none twice
+    assert list(read_columns(run_dir / "validation.csv")["global_step"]) == [150, 300, 400]
+
+
+@pytest.mark.parametrize(
+    ("changes", "message"),
+    [
+        ({"critic_lr": 1e-3}, "one learning rate"),
+        ({"normalize_obs": True}, "--no-normalize-obs"),
+        ({"normalize_rewards": True}, "--no-normalize-rewards"),
+        ({"init_from": "ppo"}, "drop --init-from"),
+        ({"top_quantiles_to_drop": 25}, "top_quantiles_to_drop"),
+        ({"tau": 0.0}, "tau"),
+        ({"learning_starts": -1}, "learning_starts"),
+        ({"buffer_size": 0}, "buffer_size"),
+    ],
+)
+def test_config_refuses_what_tqc_cannot_do(changes, message):
+    with pytest.raises(UsageError, match=message):
+        tiny(**changes)
+
+
+@pytest.mark.parametrize(
+    ("critic", "message"),
+    [({}, "critic is not a dict"), ({"qf0.0.weight": torch.tensor([float("nan")])}, "non-finite")],
+)
+def test_a_tqc_walker_with_a_spoiled_critic_is_refused(tiny_run, tmp_path, critic, message):
+    payload = torch.load(tiny_run / BEST_NAME, weights_only=True)
+    payload["critic"] = critic
+    torch.save(payload, tmp_path / "spoiled.pt")
+    with pytest.raises(CheckpointError, match=message):
+        load_checkpoint(tmp_path / "spoiled.pt")
