@@ -281,6 +281,12 @@ class Config:
                 raise UsageError(f"tqc does not standardize: give --no-{name.replace('_', '-')}")
         if self.init_from is not None:
             raise UsageError("tqc starts from fresh networks: drop --init-from")
+        ppo_only = {"ent_coef": 0.0, "max_grad_norm": None, "target_kl": None}
+        for name, default in ppo_only.items():
+            if getattr(self, name) != default:  # TQC tunes its entropy itself, clips nothing
+                raise UsageError(
+                    f"{name} is PPO's; tqc takes none: drop --{name.replace('_', '-')}"
+                )
         if not isinstance(self.learning_starts, int) or self.learning_starts < 0:
             raise UsageError(
                 f"learning_starts must be an integer >= 0, got {self.learning_starts!r}"

@@ -12,10 +12,11 @@ run around it:
 * Every ``validate_every`` steps the actor's mean plays the validation episodes; the best is
   kept as ``best.pt``.
 * Every ``checkpoint_every`` seconds the run saves its model (networks, optimizers, entropy
-  coefficient), its replay buffer and its envs' episodes in a new ``tqc-state-STEP`` folder,
-  then names that folder in ``checkpoint.pt`` (written atomically): a run killed at any moment
-  resumes from the last complete state (``--resume``) with the episodes under way. Its random
-  draws from then on are not those of an uninterrupted run.
+  coefficient) and its replay buffer in a new ``tqc-state-STEPS`` folder, then names that
+  folder in ``checkpoint.pt`` (written atomically) with the envs' episodes: a run killed at any
+  moment resumes from the last complete state (``--resume``) with the episodes under way, short
+  of at most the one gradient step after the save. Its random draws from then on are not those
+  of an uninterrupted run.
 * The walker files (``checkpoint.pt``, ``best.pt``) are in the agents' format: the SB3 actor's
   mean, tanh(mu(s)), is exactly ``agents.networks.Actor``, so a TQC walker evaluates, records
   and ships by name without SB3 installed. It plays deterministically only (its exploration
@@ -25,6 +26,7 @@ run around it:
 from __future__ import annotations
 
 import json
+import os
 import shutil
 import time
 from collections import deque
@@ -42,19 +44,28 @@ from agents.checkpoint import (
     BEST_NAME,
     CHECKPOINT_NAME,
     FORMAT_VERSION,
+    finite_floats,
     load_checkpoint,
     save_checkpoint,
 )
 from agents.config import Config
-from agents.errors import CheckpointError, UsageError
+from agents.errors import CheckpointError, EnvStateError, UsageError
 from agents.history import ObservationHistory, flat
 from agents.networks import Actor
 from agents.normalizer import IdentityNormalizer
 from agents.rollout import Episode
 from agents.run_log import RunLog
 from agents.threads import pick_threads, using_torch_threads
+from agents.train import summary_line
 from agents.validation import Validation
-from agents.vecenv import check_spaces, get_env_state, make_vector_env, set_env_state
+from agents.vecenv import (
+    check_spaces,
+    fell_by_reward,
+    get_env_state,
+    make_vector_env,
+    restart_env_episodes,
+    set_env_state,
+)
 
 try:
     from sb3_contrib import TQC
@@ -67,7 +78,8 @@ except ImportError as err:  # an extra: say how to get it
         'algo tqc needs sb3-contrib: pip install -e ".[zoo]" (or pip install sb3-contrib)'
     ) from err
 
-STATE_PREFIX = "tqc-state-"  # a saved model, replay buffer and envs: STATE_PREFIX + step
+# A saved model and replay buffer: STATE_PREFIX + env steps + "-" + gradient steps.
+STATE_PREFIX = "tqc-state-"
 MODEL_FILE, BUFFER_FILE = "model.zip", "replay_buffer.pkl"
 RECENT_EPISODES = 100  # the window of ``recent_returns``, as a PPO run's
 LOG_EVERY = 10_000  # env steps between updates.csv rows
@@ -89,9 +101,7 @@ class LearnerView(VecEnvWrapper):
         self.finished: list[Episode] = []
 
     def reset(self) -> np.ndarray:
-        obs = self.venv.reset()
-        self.history.restart(obs)
-        self.returns[:], self.lengths[:] = 0.0, 0
+        self.start_anew(self.venv.reset())
         return self.stacked
 
     def step_wait(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[dict[str, Any]]]:
@@ -104,13 +114,14 @@ class LearnerView(VecEnvWrapper):
         for i in np.flatnonzero(dones):
             info = infos[i]
             terminated = not info.get("TimeLimit.truncated", False)
-            fallen = bool(info.get("fallen", terminated and reward[i] <= -100))
+            fallen = bool(info.get("fallen", fell_by_reward(float(reward[i]), terminated)))
             if fallen and self.fall_reward is not None:
                 shaped[i] = self.fall_reward
             # The finished episode's last stack (SB3 bootstraps a time limit's from it); the
             # row then starts its next episode.
             last = self.history.with_last(info["terminal_observation"][None], np.array([i]))
             info["terminal_observation"] = flat(last)[0]
+            self.episodes += 1  # numbered from 1, as a PPO run's (RunLog truncates by them)
             self.finished.append(
                 Episode(
                     episode=self.episodes,
@@ -122,11 +133,20 @@ class LearnerView(VecEnvWrapper):
                     terminated=terminated,
                 )
             )
-            self.episodes += 1
             self.returns[i], self.lengths[i] = 0.0, 0
         starting = np.flatnonzero(dones)
         self.history.restart(obs[starting], starting)
         return self.stacked, shaped, dones, infos
+
+    def seed(self, seed: int | None = None) -> list[None]:
+        """Nothing: each episode's seed comes from the run's seed and the episode's number
+        (``agents.vecenv``), as in a PPO run; SB3's seed per env would replace them."""
+        return [None] * self.num_envs
+
+    def start_anew(self, obs: np.ndarray) -> None:
+        """New episodes in every env, at their first observations ``obs``."""
+        self.history.restart(obs)
+        self.returns[:], self.lengths[:] = 0.0, 0
 
     @property
     def stacked(self) -> np.ndarray:
@@ -143,6 +163,19 @@ class LearnerView(VecEnvWrapper):
         }
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
+        """A ``state_dict``; CheckpointError if it is not one of these envs'."""
+        n, k, d = self.history.frames.shape
+        if not (
+            isinstance(state, dict)
+            and finite_floats(state.get("frames"), (n, k, d))
+            and finite_floats(state.get("returns"), (n,))
+            and isinstance(state.get("lengths"), torch.Tensor)
+            and tuple(state["lengths"].shape) == (n,)
+            and all(
+                isinstance(state.get(c), int) and state[c] >= 0 for c in ("global_step", "episodes")
+            )
+        ):
+            raise CheckpointError(f"the checkpoint's view is not the state of {n} envs' {k} frames")
         self.history.load(state["frames"].numpy())
         self.returns = state["returns"].numpy().astype(np.float64).copy()
         self.lengths = state["lengths"].numpy().astype(np.int64).copy()
@@ -201,6 +234,7 @@ class TQCRun:
         self._log: RunLog | None = None
         self._clock = self._last_save = time.monotonic()
         self._start_step = 0
+        self._saved_at = (-1, -1)  # env and gradient steps of the state checkpoint.pt names
         self._next_log = LOG_EVERY
 
     @classmethod
@@ -240,22 +274,23 @@ class TQCRun:
         cfg = Config.from_dict(payload["config"])
         if total_steps is not None:
             cfg = cfg.replace(total_steps=total_steps)
-        state_dir = run_dir / str(payload.get("tqc_state", ""))
-        if not payload.get("tqc_state") or not (state_dir / MODEL_FILE).exists():
-            raise CheckpointError(f"{run_dir / CHECKPOINT_NAME} names no saved TQC state")
+        state_dir = _state_dir(run_dir, payload)
         run = cls(cfg, run_dir, log)
         try:
-            rate = LearningRate(cfg)  # the saved one's total may have been extended
-            run.model = TQC.load(
-                state_dir / MODEL_FILE, env=run.view, device="cpu", force_reset=False,
-                custom_objects={"learning_rate": rate, "lr_schedule": rate},
-            )  # fmt: skip
-            run.model.load_replay_buffer(state_dir / BUFFER_FILE)
+            run.model = _load_model(state_dir, run.view, LearningRate(cfg))
             run.view.load_state_dict(payload["view"])
-            obs = set_env_state(run.envs, payload["env_state"])
-            if not np.array_equal(obs, run.view.history.frames[:, -1]):
-                log("warning: the envs did not replay to the saved state; episodes differ")
-                run.view.history.frames[:, -1] = obs
+            # SB3's load seeded every generator with the run's seed, which would draw the
+            # first session's noise again: reseed them from the step reached.
+            run.model.set_random_seed(cfg.seed + run.view.global_step)
+            try:
+                obs = set_env_state(run.envs, payload["env_state"])
+            except EnvStateError as err:  # the learner goes on; the episodes under way are lost
+                log(f"warning: the envs cannot resume their episodes ({err}); they start anew")
+                run.view.start_anew(restart_env_episodes(run.envs, payload["env_state"]))
+            else:
+                if not np.array_equal(obs, run.view.history.frames[:, -1]):
+                    log("warning: the envs did not replay to the saved state; episodes differ")
+                    run.view.history.frames[:, -1] = obs
             run.model._last_obs = run.view.stacked  # noqa: SLF001
             run.recent.extend(payload.get("recent_returns", []))
             if run.validation is not None and "validation" in payload:
@@ -266,6 +301,7 @@ class TQCRun:
                 resumed_at=(counters["episodes"], counters["updates"], counters["global_step"]),
             )
             run._start_step = run.view.global_step
+            run._saved_at = (run.view.global_step, run.model._n_updates)  # noqa: SLF001
             run._next_log = (run.view.global_step // LOG_EVERY + 1) * LOG_EVERY
         except Exception:
             run.close()
@@ -287,7 +323,8 @@ class TQCRun:
         return self.summary()
 
     def after_step(self) -> None:
-        """SB3's callback after each vector step: logs, validation and checkpoint when due."""
+        """SB3's callback after each vector step's transition is stored (before the step's
+        gradient steps): logs, validation and checkpoint when due."""
         self._log.episodes(self.view.finished, time.monotonic() - self._clock)
         self.recent.extend(ep.ret for ep in self.view.finished)
         self.view.finished.clear()
@@ -300,6 +337,8 @@ class TQCRun:
 
     def _log_update(self) -> None:
         self._next_log += LOG_EVERY
+        if self.model._n_updates == 0:  # noqa: SLF001 (no gradient step yet: no row to log)
+            return
         values = self.model.logger.name_to_value  # SB3 keeps the last train() values there
         elapsed = time.monotonic() - self._clock
         nan = float("nan")
@@ -374,14 +413,25 @@ class TQCRun:
         }
 
     def save(self) -> None:
-        """The model, buffer and envs in a new state folder, then ``checkpoint.pt`` naming it
-        (atomic), then the older folders removed."""
-        step = self.view.global_step
-        name = f"{STATE_PREFIX}{step:012d}"
-        state_dir = self.run_dir / name
-        state_dir.mkdir(exist_ok=True)
-        self.model.save(state_dir / MODEL_FILE)
-        self.model.save_replay_buffer(state_dir / BUFFER_FILE)
+        """The model and buffer in a new state folder (written under a temporary name, synced,
+        then renamed), then ``checkpoint.pt`` naming it (atomic), then the older folders
+        removed: a kill at any point leaves one complete state named. Nothing to do where the
+        named state is of this step already."""
+        step, updates = self.view.global_step, self.model._n_updates  # noqa: SLF001
+        if (step, updates) == self._saved_at:
+            return
+        name = f"{STATE_PREFIX}{step:012d}-{updates:012d}"
+        for killed in self.run_dir.glob(f".{STATE_PREFIX}*.partial"):  # saves that were killed
+            shutil.rmtree(killed)
+        partial = self.run_dir / f".{name}.partial"
+        partial.mkdir()
+        self.model.save(partial / MODEL_FILE)
+        self.model.save_replay_buffer(partial / BUFFER_FILE)
+        for path in (partial / MODEL_FILE, partial / BUFFER_FILE):
+            _fsync(path)
+        shutil.rmtree(self.run_dir / name, ignore_errors=True)  # not the named one: not its state
+        os.replace(partial, self.run_dir / name)
+        _fsync(self.run_dir)
         self._log.flush()
         payload = self.walker()
         payload.update(
@@ -391,7 +441,7 @@ class TQCRun:
         for old in self.run_dir.glob(f"{STATE_PREFIX}*"):
             if old.name != name:
                 shutil.rmtree(old)
-        self._last_save = time.monotonic()
+        self._saved_at, self._last_save = (step, updates), time.monotonic()
 
     def summary(self) -> dict[str, Any]:
         elapsed = time.monotonic() - self._clock
@@ -416,14 +466,63 @@ class TQCRun:
         self.envs.close()
 
 
+def _fsync(path: Path) -> None:
+    fd = os.open(path, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+def _state_dir(run_dir: Path, payload: dict[str, Any]) -> Path:
+    """The state folder ``checkpoint.pt`` names; CheckpointError unless it is there whole."""
+    name = payload.get("tqc_state")
+    where = run_dir / CHECKPOINT_NAME
+    if not (isinstance(name, str) and name.startswith(STATE_PREFIX) and Path(name).name == name):
+        raise CheckpointError(f"{where} names no TQC state folder (tqc_state is {name!r})")
+    state_dir = run_dir / name
+    for file in (MODEL_FILE, BUFFER_FILE):
+        if not (state_dir / file).is_file():
+            raise CheckpointError(f"{where} names {state_dir}, which has no {file}")
+    return state_dir
+
+
+def _load_model(state_dir: Path, view: LearnerView, rate: LearningRate) -> TQC:
+    """The saved model and its replay buffer, on ``view``; CheckpointError if they do not
+    load (whatever their bytes) or do not fit the envs. ``rate``: the run's total may have
+    been extended since."""
+    try:
+        model = TQC.load(
+            state_dir / MODEL_FILE, env=view, device="cpu", force_reset=False,
+            custom_objects={"learning_rate": rate, "lr_schedule": rate},
+        )  # fmt: skip
+        model.load_replay_buffer(state_dir / BUFFER_FILE)
+    except Exception as err:  # noqa: BLE001 (zip, pickle and SB3's checks raise anything)
+        raise CheckpointError(
+            f"the TQC state in {state_dir} does not load: {type(err).__name__}: {err}"
+        ) from None
+    buffer = model.replay_buffer
+    if buffer is None or buffer.observations.shape[1:] != (
+        view.num_envs,
+        *view.observation_space.shape,
+    ):
+        raise CheckpointError(f"the replay buffer in {state_dir} is not of these envs")
+    return model
+
+
 class _Hook(BaseCallback):
+    """SB3's loop calls the run back after each vector step's transition is stored (with
+    ``train_freq`` 1 a rollout is one step): a checkpoint there holds that transition."""
+
     def __init__(self, run: TQCRun) -> None:
         super().__init__()
         self.run = run
 
     def _on_step(self) -> bool:
-        self.run.after_step()
         return True
+
+    def _on_rollout_end(self) -> None:
+        self.run.after_step()
 
 
 def train_tqc(
@@ -442,10 +541,5 @@ def train_tqc(
         summary = run.learn()
     finally:
         run.close()
-    log(
-        f"trained {summary['global_step']} steps ({summary['episodes']} episodes) in "
-        f"{summary['train_seconds']:.1f} s, {summary['steps_per_second']:.0f} steps/s; recent "
-        f"mean return {summary['recent_mean_return']:.1f}; checkpoint "
-        f"{Path(run_dir) / CHECKPOINT_NAME}"
-    )
+    log(summary_line(summary))
     return summary

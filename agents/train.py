@@ -419,7 +419,7 @@ def train(
     if resume:
         return _continue(run_dir, cfg.total_steps, progress, log, on_update)
     if cfg.algo == "tqc":
-        return _train_tqc(cfg, run_dir, log=log)
+        return _train_tqc(cfg, run_dir, log=log, on_update=on_update)
     return _drive(Run.start(cfg, run_dir, log=log), progress, log, on_update)
 
 
@@ -448,12 +448,25 @@ def _continue(
         if payload["algo"] == "tqc":  # its state is SB3's, beside the checkpoint (agents.tqc)
             cfg = Config.from_dict(payload["config"])
             cfg = cfg if total_steps is None else cfg.replace(total_steps=total_steps)
-            return _train_tqc(cfg, run_dir, resume=True, log=log)
+            return _train_tqc(cfg, run_dir, resume=True, log=log, on_update=on_update)
     return _drive(Run.resume(run_dir, total_steps, log=log), progress, log, on_update)
 
 
+def summary_line(summary: dict[str, Any]) -> str:
+    """What a finished training session says of itself (``Run.summary`` or ``TQCRun``'s)."""
+    return (
+        f"trained {summary['global_step']} steps ({summary['episodes']} episodes) in "
+        f"{summary['train_seconds']:.1f} s, {summary['steps_per_second']:.0f} steps/s; recent "
+        f"mean return {summary['recent_mean_return']:.1f}; checkpoint "
+        f"{Path(summary['run_dir']) / CHECKPOINT_NAME}"
+    )
+
+
 def _train_tqc(cfg: Config, run_dir: str | Path, **kwargs: Any) -> dict[str, Any]:
-    """A TQC run (``agents.tqc``; imported here: it needs the ``zoo`` extra)."""
+    """A TQC run (``agents.tqc``; imported here: it needs the ``zoo`` extra). It reports no
+    updates to a sweep: SB3's loop has none of PPO's."""
+    if kwargs.pop("on_update") is not None:
+        raise UsageError("algo tqc cannot report to a sweep (on_update): it has no PPO updates")
     from agents.tqc import train_tqc
 
     return train_tqc(cfg, run_dir, **kwargs)
@@ -493,12 +506,7 @@ def _drive(
         finally:
             bar.close()
         summary = run.summary()
-    log(
-        f"trained {summary['global_step']} steps ({summary['episodes']} episodes) in "
-        f"{summary['train_seconds']:.1f} s, {summary['steps_per_second']:.0f} steps/s; recent "
-        f"mean return {summary['recent_mean_return']:.1f}; checkpoint "
-        f"{run.run_dir / CHECKPOINT_NAME}"
-    )
+    log(summary_line(summary))
     if "best_validation" in summary:
         log(
             f"its walker: {run.run_dir / BEST_NAME}, validation average "

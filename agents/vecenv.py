@@ -269,4 +269,9 @@ def fell(info: dict[str, Any], i: int, reward: float, terminated: bool) -> bool:
     final_info = info.get("final_info", {})
     if "fallen" in final_info and final_info.get("_fallen", np.ones(i + 1, bool))[i]:
         return bool(final_info["fallen"][i])
+    return fell_by_reward(reward, terminated)
+
+
+def fell_by_reward(reward: float, terminated: bool) -> bool:
+    """For an env whose info says nothing of a fall (Box2D's): the -100 terminal reward."""
     return bool(terminated and reward <= -100)

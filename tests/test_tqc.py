@@ -14,7 +14,7 @@ from agents.config import SPLIT_SEEDS, get_preset  # noqa: E402
 from agents.errors import CheckpointError, UsageError  # noqa: E402
 from agents.evaluate import evaluate, load_policy  # noqa: E402
 from agents.plot import read_columns  # noqa: E402
-from agents.tqc import STATE_PREFIX, TQC, LearnerView, agents_actor  # noqa: E402
+from agents.tqc import STATE_PREFIX, TQC, LearnerView, TQCRun, agents_actor  # noqa: E402
 from agents.train import resume, train  # noqa: E402
 from agents.vecenv import make_vector_env  # noqa: E402
 from bipedal_mj.sb3 import PlanarBipedVecEnv  # noqa: E402
@@ -115,6 +115,27 @@ def test_a_run_saves_a_walker_that_evaluates_as_it_validated(tiny_run):
     assert result.summary()["average"] == pytest.approx(best, abs=1e-4)
 
 
+def test_the_replay_buffer_holds_the_stacks_and_the_shaped_falls(tiny_run):
+    state = tiny_run / load_checkpoint(tiny_run / CHECKPOINT_NAME)["tqc_state"]
+    model = TQC.load(state / "model.zip", device="cpu")
+    model.load_replay_buffer(state / "replay_buffer.pkl")
+    buf = model.replay_buffer
+    size = buf.pos  # 300 steps of 2 envs: 150 rows, none overwritten
+    assert size == 150 and not buf.full
+    obs, nxt = buf.observations[:size], buf.next_observations[:size]
+    ended = buf.dones[:size].astype(bool)
+    fell = ended & ~buf.timeouts[:size].astype(bool)
+    assert fell.any(), "the tiny run's walkers should fall"
+    np.testing.assert_array_equal(buf.rewards[:size][fell], -10.0)  # fall_reward, not -100
+    # Each next stack is the stack shifted by one frame; after a step that went on it is the
+    # next row's stack, and a new episode's stack holds its first observation twice.
+    np.testing.assert_array_equal(nxt[..., :24], obs[..., 24:])
+    on = ~ended[:-1]
+    np.testing.assert_array_equal(nxt[:-1][on], obs[1:][on])
+    starts = obs[1:][ended[:-1]]
+    np.testing.assert_array_equal(starts[..., :24], starts[..., 24:])
+
+
 def test_a_tqc_walker_refuses_stochastic_play_and_ppo_starts(tiny_run, tmp_path):
     with pytest.raises(UsageError, match="deterministically only"):
         load_policy(tiny_run / BEST_NAME, deterministic=False)
@@ -123,22 +144,66 @@ def test_a_tqc_walker_refuses_stochastic_play_and_ppo_starts(tiny_run, tmp_path)
         train(cfg, tmp_path / "ppo", progress=False, log=lambda _: None)
 
 
-def test_a_killed_run_goes_on_from_its_last_state(tiny_run, tmp_path):
+def test_a_killed_run_goes_on_from_its_last_state(tiny_run, tmp_path, monkeypatch):
     run_dir = tmp_path / "run"
-    shutil.copytree(tiny_run, run_dir)
-    (run_dir / f"{STATE_PREFIX}000000000999").mkdir()  # a save that was killed half-way
-    episodes_before = read_columns(run_dir / "episodes.csv")["episode"]
-    summary = resume(run_dir, 400, progress=False, log=lambda _: None)
+    original = TQCRun.after_step
+
+    def killed_at_310(self):  # saves at 200, then logs on (validation at 300) until killed
+        original(self)
+        if self.view.global_step == 200:
+            self.save()
+        if self.view.global_step == 310:
+            raise KeyboardInterrupt
+
+    monkeypatch.setattr(TQCRun, "after_step", killed_at_310)
+    with pytest.raises(KeyboardInterrupt):
+        train(tiny(total_steps=400), run_dir, progress=False, log=lambda _: None)
+    monkeypatch.undo()
+    assert load_checkpoint(run_dir / CHECKPOINT_NAME)["counters"]["global_step"] == 200
+    assert list(read_columns(run_dir / "validation.csv")["global_step"]) == [150, 300]
+    (run_dir / f".{STATE_PREFIX}000000000999.partial").mkdir()  # a save that was killed
+    summary = resume(run_dir, progress=False, log=lambda _: None)
     assert summary["global_step"] == 400
     payload = load_checkpoint(run_dir / CHECKPOINT_NAME)
     assert payload["counters"]["global_step"] == 400
     model = TQC.load(run_dir / payload["tqc_state"] / "model.zip", device="cpu")
     assert model.num_timesteps == 400
-    assert [p.name for p in run_dir.glob(f"{STATE_PREFIX}*")] == [payload["tqc_state"]]
+    assert [p.name for p in run_dir.glob("*state*")] == [payload["tqc_state"]]
     episodes = read_columns(run_dir / "episodes.csv")["episode"]
-    assert list(episodes[: len(episodes_before)]) == list(episodes_before)
-    assert list(episodes) == list(range(len(episodes)))  # numbered on, none twice
+    assert list(episodes) == list(range(1, len(episodes) + 1))  # numbered on, none twice
+    # What the killed session logged after its last save was dropped and logged again once.
     assert list(read_columns(run_dir / "validation.csv")["global_step"]) == [150, 300, 400]
+
+
+def test_a_finished_run_extended_by_steps_goes_on(tiny_run, tmp_path):
+    run_dir = tmp_path / "run"
+    shutil.copytree(tiny_run, run_dir)
+    before = load_checkpoint(run_dir / CHECKPOINT_NAME)["tqc_state"]
+    resume(run_dir, 300, progress=False, log=lambda _: None)  # done: the named state stays
+    assert load_checkpoint(run_dir / CHECKPOINT_NAME)["tqc_state"] == before
+    resume(run_dir, 360, progress=False, log=lambda _: None)
+    payload = load_checkpoint(run_dir / CHECKPOINT_NAME)
+    assert payload["counters"]["global_step"] == 360
+    assert [p.name for p in run_dir.glob("*state*")] == [payload["tqc_state"]]
+
+
+@pytest.mark.parametrize("spoil", ["missing", "garbage", "no buffer", "bad name"])
+def test_a_run_whose_state_is_spoiled_is_refused_by_name(tiny_run, tmp_path, spoil):
+    run_dir = tmp_path / "run"
+    shutil.copytree(tiny_run, run_dir)
+    payload = load_checkpoint(run_dir / CHECKPOINT_NAME)
+    state = run_dir / payload["tqc_state"]
+    if spoil == "missing":
+        shutil.rmtree(state)
+    elif spoil == "garbage":
+        (state / "model.zip").write_bytes(b"PK\x03\x04 not a zip at all")
+    elif spoil == "no buffer":
+        (state / "replay_buffer.pkl").unlink()
+    else:
+        payload["tqc_state"] = "../elsewhere"
+        torch.save(payload, run_dir / CHECKPOINT_NAME)
+    with pytest.raises(CheckpointError, match="TQC state|no replay_buffer|no model.zip|no TQC"):
+        resume(run_dir, 400, progress=False, log=lambda _: None)
 
 
 @pytest.mark.parametrize(
@@ -152,6 +217,8 @@ def test_a_killed_run_goes_on_from_its_last_state(tiny_run, tmp_path):
         ({"tau": 0.0}, "tau"),
         ({"learning_starts": -1}, "learning_starts"),
         ({"buffer_size": 0}, "buffer_size"),
+        ({"ent_coef": 0.01}, "drop --ent-coef"),
+        ({"target_kl": 0.03}, "drop --target-kl"),
     ],
 )
 def test_config_refuses_what_tqc_cannot_do(changes, message):
