@@ -25,7 +25,6 @@ run around it:
 
 from __future__ import annotations
 
-import json
 import os
 import shutil
 import time
@@ -45,18 +44,17 @@ from agents.checkpoint import (
     CHECKPOINT_NAME,
     FORMAT_VERSION,
     finite_floats,
-    load_checkpoint,
     save_checkpoint,
 )
 from agents.config import Config
-from agents.errors import CheckpointError, EnvStateError, UsageError
+from agents.errors import CheckpointError, EnvStateError
 from agents.history import ObservationHistory, flat
 from agents.networks import Actor
 from agents.normalizer import IdentityNormalizer
 from agents.rollout import Episode
 from agents.run_log import RunLog
-from agents.threads import pick_threads, using_torch_threads
-from agents.train import summary_line
+from agents.threads import using_torch_threads
+from agents.train import new_run_dir, prepare_run, saved_run, summary_line
 from agents.validation import Validation
 from agents.vecenv import (
     check_spaces,
@@ -218,12 +216,7 @@ class TQCRun:
 
     def __init__(self, cfg: Config, run_dir: Path, log: Callable[[str], None]) -> None:
         self.cfg, self.run_dir, self._say = cfg.validate(), run_dir, log
-        (run_dir / "config.json").write_text(json.dumps(cfg.to_dict(), indent=2) + "\n")
-        env_threads, torch_threads, picked = pick_threads(
-            cfg.env_threads, cfg.torch_threads, cfg.num_envs
-        )
-        log(picked)
-        torch.set_num_threads(torch_threads)
+        env_threads = prepare_run(cfg, run_dir, log)
         self.envs = make_vector_env(cfg.env_id, cfg.num_envs, cfg.seed, env_threads, cfg.env_kwargs)
         self.obs_dim, self.act_dim = check_spaces(self.envs)
         self.architecture = architecture(cfg, self.obs_dim, self.act_dim)
@@ -239,14 +232,7 @@ class TQCRun:
 
     @classmethod
     def start(cls, cfg: Config, run_dir: str | Path, log: Callable[[str], None] = print) -> TQCRun:
-        run_dir = Path(run_dir)
-        if (run_dir / CHECKPOINT_NAME).exists():
-            raise UsageError(
-                f"{run_dir} already holds a run; use --resume {run_dir} to continue "
-                "it, or choose another --out"
-            )
-        run_dir.mkdir(parents=True, exist_ok=True)
-        run = cls(cfg, run_dir, log)
+        run = cls(cfg, new_run_dir(run_dir, log), log)
         try:
             run.model = TQC(
                 "MlpPolicy", run.view, learning_rate=LearningRate(cfg),
@@ -270,10 +256,7 @@ class TQCRun:
         cls, run_dir: str | Path, total_steps: int | None = None, log: Callable[[str], None] = print
     ) -> TQCRun:
         run_dir = Path(run_dir)
-        payload = load_checkpoint(run_dir / CHECKPOINT_NAME)
-        cfg = Config.from_dict(payload["config"])
-        if total_steps is not None:
-            cfg = cfg.replace(total_steps=total_steps)
+        payload, cfg = saved_run(run_dir, total_steps)
         state_dir = _state_dir(run_dir, payload)
         run = cls(cfg, run_dir, log)
         try:

@@ -94,6 +94,46 @@ class Randomness:
         self.minibatch.bit_generator.state = state["minibatch"]
 
 
+def new_run_dir(run_dir: str | Path, log: Callable[[str], None]) -> Path:
+    """``run_dir`` made ready for a new run: UsageError if it already holds one; what a run
+    killed before its first checkpoint left there (its walker, its validations) is removed."""
+    run_dir = Path(run_dir)
+    if (run_dir / CHECKPOINT_NAME).exists():
+        raise UsageError(
+            f"{run_dir} already holds a run; use --resume {run_dir} to continue "
+            "it, or choose another --out"
+        )
+    run_dir.mkdir(parents=True, exist_ok=True)
+    for stale in (BEST_NAME, VALIDATION_CSV):
+        if (run_dir / stale).exists():
+            log(f"removing {run_dir / stale}, left by a run that never saved a checkpoint")
+            (run_dir / stale).unlink()
+    return run_dir
+
+
+def saved_run(run_dir: str | Path, total_steps: int | None) -> tuple[dict[str, Any], Config]:
+    """The latest checkpoint of the run in ``run_dir`` (not its best.pt) and its config, with
+    ``total_steps`` where given (to extend it); CheckpointError where there is none."""
+    latest = Path(run_dir) / CHECKPOINT_NAME
+    if not latest.exists():
+        raise CheckpointError(f"no {CHECKPOINT_NAME} in run directory {run_dir}")
+    payload = load_checkpoint(latest)
+    cfg = Config.from_dict(payload["config"])
+    return payload, cfg if total_steps is None else cfg.replace(total_steps=total_steps)
+
+
+def prepare_run(cfg: Config, run_dir: Path, log: Callable[[str], None]) -> int:
+    """What every run (new or resumed, either learner) does first: write its ``config.json``
+    and take its threads, said in its first line; returns the env's threads."""
+    (run_dir / "config.json").write_text(json.dumps(cfg.to_dict(), indent=2) + "\n")
+    env_threads, torch_threads, picked = pick_threads(
+        cfg.env_threads, cfg.torch_threads, cfg.num_envs
+    )
+    log(picked)
+    torch.set_num_threads(torch_threads)  # on purpose: see Config.torch_threads
+    return env_threads
+
+
 class Run:
     """One training run: its config, envs, agent, generators and counters, in ``run_dir``.
 
@@ -104,12 +144,7 @@ class Run:
 
     def __init__(self, cfg: Config, run_dir: str | Path, log: Callable[[str], None] = print):
         self.cfg, self.run_dir, self._say = cfg.validate(), Path(run_dir), log
-        (self.run_dir / "config.json").write_text(json.dumps(cfg.to_dict(), indent=2) + "\n")
-        env_threads, torch_threads, picked = pick_threads(
-            cfg.env_threads, cfg.torch_threads, cfg.num_envs
-        )
-        log(picked)
-        torch.set_num_threads(torch_threads)  # on purpose: see Config.torch_threads
+        env_threads = prepare_run(cfg, self.run_dir, log)
         self.rng = Randomness(cfg.seed)
         self._log: RunLog | None = None
         self.envs = make_vector_env(cfg.env_id, cfg.num_envs, cfg.seed, env_threads, cfg.env_kwargs)
@@ -143,17 +178,7 @@ class Run:
     @classmethod
     def start(cls, cfg: Config, run_dir: str | Path, log: Callable[[str], None] = print) -> Run:
         """A new run in ``run_dir`` (UsageError if it already holds one)."""
-        run_dir = Path(run_dir)
-        if (run_dir / CHECKPOINT_NAME).exists():
-            raise UsageError(
-                f"{run_dir} already holds a run; use --resume {run_dir} to continue "
-                "it, or choose another --out"
-            )
-        run_dir.mkdir(parents=True, exist_ok=True)
-        for stale in (BEST_NAME, VALIDATION_CSV):  # of a run killed before its first checkpoint
-            if (run_dir / stale).exists():
-                log(f"removing {run_dir / stale}, left by a run that never saved a checkpoint")
-                (run_dir / stale).unlink()
+        run_dir = new_run_dir(run_dir, log)
         run = cls(cfg.validate(), run_dir, log)
         try:
             if cfg.init_from is not None:
@@ -170,13 +195,7 @@ class Run:
         cls, run_dir: str | Path, total_steps: int | None = None, log: Callable[[str], None] = print
     ) -> Run:
         """The run saved in ``run_dir``, from its last checkpoint; ``total_steps`` extends it."""
-        latest = Path(run_dir) / CHECKPOINT_NAME  # the latest state, not best.pt
-        if not latest.exists():
-            raise CheckpointError(f"no {CHECKPOINT_NAME} in run directory {run_dir}")
-        payload = load_checkpoint(latest)
-        cfg = Config.from_dict(payload["config"])
-        if total_steps is not None:
-            cfg = cfg.replace(total_steps=total_steps)
+        payload, cfg = saved_run(run_dir, total_steps)
         run = cls(cfg, run_dir, log)
         try:
             run.load_state_dict(payload)
@@ -442,13 +461,9 @@ def _continue(
     log: Callable[[str], None],
     on_update: Callable[[dict[str, Any]], None] | None,
 ) -> dict[str, Any]:
-    latest = Path(run_dir) / CHECKPOINT_NAME
-    if latest.exists():
-        payload = load_checkpoint(latest)
-        if payload["algo"] == "tqc":  # its state is SB3's, beside the checkpoint (agents.tqc)
-            cfg = Config.from_dict(payload["config"])
-            cfg = cfg if total_steps is None else cfg.replace(total_steps=total_steps)
-            return _train_tqc(cfg, run_dir, resume=True, log=log, on_update=on_update)
+    payload, cfg = saved_run(run_dir, total_steps)
+    if payload["algo"] == "tqc":  # its state is SB3's, beside the checkpoint (agents.tqc)
+        return _train_tqc(cfg, run_dir, resume=True, log=log, on_update=on_update)
     return _drive(Run.resume(run_dir, total_steps, log=log), progress, log, on_update)
 
 
