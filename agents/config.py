@@ -275,10 +275,14 @@ class Config:
         if self.critic_lr != self.actor_lr:
             raise UsageError(
                 "tqc takes one learning rate (sb3-contrib's): give --critic-lr as --actor-lr"
+                " (--preset tqc has RL Zoo's TQC settings)"
             )
         for name in ("normalize_obs", "normalize_rewards"):
             if getattr(self, name):
-                raise UsageError(f"tqc does not standardize: give --no-{name.replace('_', '-')}")
+                raise UsageError(
+                    f"tqc does not standardize: give --no-{name.replace('_', '-')}"
+                    " (--preset tqc has RL Zoo's TQC settings)"
+                )
         if self.init_from is not None:
             raise UsageError("tqc starts from fresh networks: drop --init-from")
         ppo_only = {"ent_coef": 0.0, "max_grad_norm": None, "target_kl": None}
