@@ -231,7 +231,7 @@ def _config(config: Any) -> tuple[Config | None, str | None]:
     return cfg, None
 
 
-def finite_floats(value: Any, shape: tuple[int, ...]) -> bool:
+def _finite_floats(value: Any, shape: tuple[int, ...]) -> bool:
     """Whether ``value`` is a plain tensor of finite float32 or float64 values of ``shape``:
     what a run's saved observations and returns must be to go on from (numpy cannot take
     bfloat16, a sparse or grad-tracking tensor)."""
@@ -356,16 +356,28 @@ def _optional_problem(payload: dict[str, Any], cfg: Config) -> str | None:
                 return f"collector {key} is not a tensor"
         obs_dim = payload["architecture"]["obs_dim"]
         want = (cfg.num_envs, obs_dim)
-        if not finite_floats(col["obs_raw"], want):
+        if not _finite_floats(col["obs_raw"], want):
             return f"collector obs_raw is not a finite float tensor of shape {want}"
         if "history" in col or cfg.obs_history > 1:  # none before memory: K = 1, obs_raw's
             want = (cfg.num_envs, cfg.obs_history, obs_dim)
-            if not finite_floats(col.get("history"), want):
+            if not _finite_floats(col.get("history"), want):
                 return f"collector history is not a finite float tensor of shape {want}"
+    if "view" in payload:  # a TQC run's (agents.tqc.LearnerView)
+        view, n = payload["view"], cfg.num_envs
+        frames = (n, cfg.obs_history, payload["architecture"]["obs_dim"])
+        if not (
+            _is_str_dict(view)
+            and _finite_floats(view.get("frames"), frames)
+            and _finite_floats(view.get("returns"), (n,))
+            and isinstance(view.get("lengths"), torch.Tensor)
+            and tuple(view["lengths"].shape) == (n,)
+            and all(_is_int(view.get(c)) and view[c] >= 0 for c in ("global_step", "episodes"))
+        ):
+            return f"view is not the state of {n} envs' stacks of shape {frames[1:]}"
     if "reward_scaler" in payload:
         scaler, num_envs = payload["reward_scaler"], cfg.num_envs
         returns = scaler.get("returns") if _is_str_dict(scaler) else None
-        if not finite_floats(returns, (num_envs,)):
+        if not _finite_floats(returns, (num_envs,)):
             return f"reward_scaler is not a dict with the {num_envs} envs' finite returns"
         problem = _normalizer_problem(scaler.get("stats"), [1])
         if problem:

@@ -43,7 +43,6 @@ from agents.checkpoint import (
     BEST_NAME,
     CHECKPOINT_NAME,
     FORMAT_VERSION,
-    finite_floats,
     save_checkpoint,
 )
 from agents.config import Config
@@ -52,7 +51,7 @@ from agents.history import ObservationHistory, flat
 from agents.networks import Actor
 from agents.normalizer import IdentityNormalizer
 from agents.rollout import Episode
-from agents.run_log import RunLog
+from agents.run_log import UPDATE_FIELDS, RunLog
 from agents.threads import using_torch_threads
 from agents.train import new_run_dir, prepare_run, saved_run, summary_line
 from agents.validation import Validation
@@ -109,7 +108,8 @@ class LearnerView(VecEnvWrapper):
         self.lengths += 1
         self.global_step += self.num_envs
         shaped = reward.copy()
-        for i in np.flatnonzero(dones):
+        ended = np.flatnonzero(dones)
+        for i in ended:
             info = infos[i]
             terminated = not info.get("TimeLimit.truncated", False)
             fallen = bool(info.get("fallen", fell_by_reward(float(reward[i]), terminated)))
@@ -132,8 +132,7 @@ class LearnerView(VecEnvWrapper):
                 )
             )
             self.returns[i], self.lengths[i] = 0.0, 0
-        starting = np.flatnonzero(dones)
-        self.history.restart(obs[starting], starting)
+        self.history.restart(obs[ended], ended)
         return self.stacked, shaped, dones, infos
 
     def seed(self, seed: int | None = None) -> list[None]:
@@ -161,19 +160,7 @@ class LearnerView(VecEnvWrapper):
         }
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
-        """A ``state_dict``; CheckpointError if it is not one of these envs'."""
-        n, k, d = self.history.frames.shape
-        if not (
-            isinstance(state, dict)
-            and finite_floats(state.get("frames"), (n, k, d))
-            and finite_floats(state.get("returns"), (n,))
-            and isinstance(state.get("lengths"), torch.Tensor)
-            and tuple(state["lengths"].shape) == (n,)
-            and all(
-                isinstance(state.get(c), int) and state[c] >= 0 for c in ("global_step", "episodes")
-            )
-        ):
-            raise CheckpointError(f"the checkpoint's view is not the state of {n} envs' {k} frames")
+        """A ``state_dict`` (``load_checkpoint`` checked its kinds and shapes)."""
         self.history.load(state["frames"].numpy())
         self.returns = state["returns"].numpy().astype(np.float64).copy()
         self.lengths = state["lengths"].numpy().astype(np.int64).copy()
@@ -325,25 +312,17 @@ class TQCRun:
         values = self.model.logger.name_to_value  # SB3 keeps the last train() values there
         elapsed = time.monotonic() - self._clock
         nan = float("nan")
-        self._log.update(
-            {
-                "update": self.model._n_updates,  # noqa: SLF001 (gradient steps so far)
-                "global_step": self.view.global_step,
-                "episodes": self.view.episodes,
-                "time_s": elapsed,
-                "steps_per_second": (self.view.global_step - self._start_step) / max(elapsed, 1e-9),
-                **dict.fromkeys(("value", "value_target", "advantage", "approx_kl"), nan),
-                "entropy": nan,
-                "policy_loss": float(values.get("train/actor_loss", nan)),
-                "value_loss": float(values.get("train/critic_loss", nan)),
-                "clip_fraction": nan,
-                "explained_variance": nan,
-                "intrinsic_reward": 0.0,
-                "icm_forward_loss": nan,
-                "icm_inverse_loss": nan,
-            },
-            curiosity=False,
-        )
+        row = dict.fromkeys(UPDATE_FIELDS, nan) | {  # PPO's columns stay empty
+            "update": self.model._n_updates,  # noqa: SLF001 (gradient steps so far)
+            "global_step": self.view.global_step,
+            "episodes": self.view.episodes,
+            "time_s": elapsed,
+            "steps_per_second": (self.view.global_step - self._start_step) / max(elapsed, 1e-9),
+            "policy_loss": float(values.get("train/actor_loss", nan)),
+            "value_loss": float(values.get("train/critic_loss", nan)),
+            "intrinsic_reward": 0.0,
+        }
+        self._log.update(row, curiosity=False)
         self._log.flush()  # for whoever reads the logs between the (rare) checkpoints
 
     def validate(self) -> None:

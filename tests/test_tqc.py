@@ -187,7 +187,7 @@ def test_a_finished_run_extended_by_steps_goes_on(tiny_run, tmp_path):
     assert [p.name for p in run_dir.glob("*state*")] == [payload["tqc_state"]]
 
 
-@pytest.mark.parametrize("spoil", ["missing", "garbage", "no buffer", "bad name"])
+@pytest.mark.parametrize("spoil", ["missing", "garbage", "no buffer", "bad name", "view"])
 def test_a_run_whose_state_is_spoiled_is_refused_by_name(tiny_run, tmp_path, spoil):
     run_dir = tmp_path / "run"
     shutil.copytree(tiny_run, run_dir)
@@ -199,10 +199,14 @@ def test_a_run_whose_state_is_spoiled_is_refused_by_name(tiny_run, tmp_path, spo
         (state / "model.zip").write_bytes(b"PK\x03\x04 not a zip at all")
     elif spoil == "no buffer":
         (state / "replay_buffer.pkl").unlink()
-    else:
+    elif spoil == "bad name":
         payload["tqc_state"] = "../elsewhere"
         torch.save(payload, run_dir / CHECKPOINT_NAME)
-    with pytest.raises(CheckpointError, match="TQC state|no replay_buffer|no model.zip|no TQC"):
+    else:
+        payload["view"]["frames"] = payload["view"]["frames"][:, :1]  # a stack of 1, not 2
+        torch.save(payload, run_dir / CHECKPOINT_NAME)
+    match = "TQC state|no replay_buffer|no model.zip|no TQC|view is not the state"
+    with pytest.raises(CheckpointError, match=match):
         resume(run_dir, 400, progress=False, log=lambda _: None)
 
 
