@@ -202,6 +202,13 @@ class Config:
     actions are worth (a tuned alpha would also run away from a walker whose entropy is far
     from the target). Counted in whole ``train`` calls: with ``gradient_steps`` g it is
     rounded up to a multiple of g."""
+    anchor_coef: float = 0.0
+    """With ``init_from``: the weight w of TD3+BC's term in the actor's loss, w |Q| times the
+    mean squared difference between the actor's deterministic action and the walker's, |Q|
+    the batch's mean absolute value (TD3+BC's 1/alpha is 0.4; ``agents.tqc_anchor``). 0: none."""
+    anchor_steps: int = 0
+    """Gradient steps over which ``anchor_coef`` falls linearly to 0, from the actor's first
+    update (after ``actor_frozen_steps``). 0: it stays."""
 
     # --- curiosity (algo = ppo-icm) ------------------------------------------------------------
     icm_variant: str = "forward"
@@ -257,6 +264,9 @@ class Config:
             value = getattr(self, name)
             if not isinstance(value, int) or isinstance(value, bool) or value < 0:
                 raise UsageError(f"{name} must be an integer >= 0 (0: picked), got {value!r}")
+        for name in ("actor_frozen_steps", "anchor_coef"):
+            if self.algo != "tqc" and getattr(self, name):
+                raise UsageError(f"{name} is TQC's; {self.algo} takes none: give --algo tqc")
         if self.algo != "tqc" and self.batch_size % self.num_envs:  # PPO's rollout
             raise UsageError(
                 f"batch_size ({self.batch_size}) must be a multiple of num_envs ({self.num_envs})"
@@ -301,7 +311,7 @@ class Config:
                 raise UsageError(
                     f"{name} is PPO's; tqc takes none: drop --{name.replace('_', '-')}"
                 )
-        for name in ("learning_starts", "actor_frozen_steps"):
+        for name in ("learning_starts", "actor_frozen_steps", "anchor_steps"):
             value = getattr(self, name)
             if not isinstance(value, int) or isinstance(value, bool) or value < 0:
                 raise UsageError(f"{name} must be an integer >= 0, got {value!r}")
@@ -315,6 +325,11 @@ class Config:
             )
         _check_float("tau", self.tau, low=0.0, high=1.0, open_low=True)
         _check_float("ent_coef_init", self.ent_coef_init, low=0.0, open_low=True)
+        _check_float("anchor_coef", self.anchor_coef, low=0.0)
+        if self.anchor_coef and self.init_from is None:
+            raise UsageError(
+                "anchor_coef holds the actor near the walker it starts from: give --init-from"
+            )
 
     def _check_numbers(self) -> None:
         """The float fields finite and in range, the layer widths positive (the command line

@@ -49,10 +49,12 @@ from agents.checkpoint import (
 from agents.config import Config
 from agents.errors import CheckpointError, EnvStateError
 from agents.history import ObservationHistory, flat
+from agents.networks import Actor
 from agents.normalizer import IdentityNormalizer
 from agents.rollout import Episode
 from agents.run_log import UPDATE_FIELDS, RunLog
 from agents.tqc_actor import agents_actor, warm_start
+from agents.tqc_anchor import Anchor, restored_walker
 from agents.train import (
     global_rng_state,
     new_run_dir,
@@ -220,6 +222,7 @@ class TQCRun:
         self.validation = Validation(cfg) if cfg.validate_every else None
         self.recent: deque[float] = deque(maxlen=RECENT_EPISODES)
         self.model: TQC | None = None
+        self.anchor: Anchor | None = None
         self._log: RunLog | None = None
         self._clock = self._last_save = time.monotonic()
         self._start_step = 0
@@ -243,8 +246,10 @@ class TQCRun:
             run.model.actor_frozen_steps = cfg.actor_frozen_steps
             if cfg.init_from is not None:
                 warm_start(run.model, load_checkpoint(cfg.init_from), cfg)
+            if cfg.anchor_coef:
+                run._anchor_to(run.walker_actor())
             run.model._last_obs = run.view.reset()  # noqa: SLF001 (SB3 starts from it)
-            run._log = RunLog(run_dir)
+            run._log = RunLog(run.run_dir)
         except Exception:
             run.close()
             raise
@@ -268,6 +273,12 @@ class TQCRun:
         try:
             run.model = _load_model(state_dir, run.view, LearningRate(cfg))
             run.model.actor_frozen_steps = cfg.actor_frozen_steps
+            if cfg.anchor_coef:
+                if "anchor" not in payload:
+                    raise CheckpointError(f"{run_dir / CHECKPOINT_NAME} holds no anchor")
+                obs_dim = run.view.observation_space.shape[0]
+                hidden = tuple(cfg.actor_hidden)
+                run._anchor_to(restored_walker(payload["anchor"], obs_dim, run.act_dim, hidden))
             run.view.load_state_dict(payload["view"])
             # SB3's load seeded every generator with the run's seed: back to where they were.
             if "rng" in payload:
@@ -358,7 +369,13 @@ class TQCRun:
             **self._probe(),
         }
         self._log.update(row, curiosity=False)
-        self._log.flush()  # for whoever reads the logs between the (rare) checkpoints
+        self._log.flush()
+        if self.anchor is not None:
+            weight = self.anchor.weight(self.model._n_updates)  # noqa: SLF001
+            self._say(
+                f"{self.view.global_step} steps: anchor weight {weight:.3g}, "
+                f"distance to the walker {self.anchor.last_distance:.4f}"
+            )  # for whoever reads the logs between the (rare) checkpoints
 
     def _probe(self) -> dict[str, float]:
         """The policy's entropy (the squashed Gaussian's, estimated from its log-likelihood of
@@ -375,10 +392,19 @@ class TQCRun:
             quantiles = self.model.critic(states, actions)  # states x critics x quantiles
         return {"entropy": float(-log_prob.mean()), "value": float(quantiles.mean())}
 
-    def validate(self) -> None:
+    def walker_actor(self) -> Actor:
+        """The actor's deterministic action as an ``agents.networks.Actor``."""
         input_dim = self.view.observation_space.shape[0]
+        return agents_actor(self.model, self.cfg, input_dim, self.act_dim)
+
+    def _anchor_to(self, walker: Actor) -> None:
+        cfg = self.cfg
+        frozen = cfg.actor_frozen_steps
+        self.anchor = Anchor(self.model, walker, cfg.anchor_coef, cfg.anchor_steps, frozen)
+
+    def validate(self) -> None:
         row = self.validation.validate(
-            agents_actor(self.model, self.cfg, input_dim, self.act_dim),
+            self.walker_actor(),
             IdentityNormalizer((self.obs_dim,)),
             update=self.model._n_updates,  # noqa: SLF001
             global_step=self.view.global_step,
@@ -395,14 +421,14 @@ class TQCRun:
 
     def walker(self) -> dict[str, Any]:
         """The run's walker in the agents' checkpoint format (``agents.checkpoint``)."""
-        cfg, input_dim = self.cfg, self.view.observation_space.shape[0]
+        cfg = self.cfg
         return {
             "format_version": FORMAT_VERSION,
             "env_id": cfg.env_id,
             "algo": cfg.algo,
             "config": cfg.to_dict(),
             "architecture": self.architecture,
-            "actor": agents_actor(self.model, cfg, input_dim, self.act_dim).state_dict(),
+            "actor": self.walker_actor().state_dict(),
             "critic": {k: v.clone() for k, v in self.model.critic.state_dict().items()},
             "normalizer": IdentityNormalizer((self.obs_dim,)).state_dict(),
             "counters": {
@@ -441,6 +467,7 @@ class TQCRun:
             view=self.view.state_dict(),
             env_state=get_env_state(self.envs),
             rng=self._rng_state(),
+            **({"anchor": self.anchor.state_dict()} if self.anchor else {}),
         )
         save_checkpoint(self.run_dir / CHECKPOINT_NAME, payload)
         for old in self.run_dir.glob(f"{STATE_PREFIX}*"):

@@ -208,6 +208,76 @@ def test_a_frozen_actor_stays_the_walker_while_the_critics_learn(tmp_path, monke
     assert any(not torch.equal(moved[k], v) for k, v in actor.items()) and moved_alpha != alpha
 
 
+def mean_distance(actor, walker, states):
+    with torch.no_grad():
+        return float((actor(states) - walker(states)).square().mean())
+
+
+@pytest.fixture(scope="module")
+def anchored_pair(tmp_path_factory):
+    """Two runs from ppo-hardcore, 300 steps (100 gradient steps, the first 50 frozen), with and
+    without the anchor (a strong one: the tiny run's |Q| is near 0.3):
+    each run's final actor, the walker it started from, and the buffer's states."""
+    out = {}
+    for coef in (0.0, 100.0):
+        run = TQCRun.start(warm(anchor_coef=coef, actor_frozen_steps=50), tmp_path_factory.mktemp("tqc") / "run",
+                           log=lambda _: None)  # fmt: skip
+        try:
+            walker = run.walker_actor()
+            run.learn()
+            buffer = run.model.replay_buffer
+            states = torch.as_tensor(buffer.observations[: buffer.pos].reshape(-1, 48))
+            out[coef] = run.walker_actor(), walker, states, run.anchor, run.run_dir
+        finally:
+            run.close()
+    return out
+
+
+def test_the_anchor_holds_the_actor_near_the_walker_it_started_from(anchored_pair):
+    free, walker, states, anchor, _ = anchored_pair[0.0]
+    held, walker_too, _, held_anchor, _ = anchored_pair[100.0]
+    assert anchor is None  # anchor_coef 0: no term, no hooks
+    assert all(torch.equal(v, walker_too.state_dict()[k]) for k, v in walker.state_dict().items())
+    far, near = mean_distance(free, walker, states), mean_distance(held, walker, states)
+    assert near < far / 4, (near, far)  # the same run but for the term
+    assert near > 1e-4  # held, not frozen: the critics still move it
+    assert 0.0 < held_anchor.last_distance < far
+
+
+def test_an_anchored_run_resumes_with_its_anchor(anchored_pair, tmp_path):
+    _, walker, _, _, run_dir = anchored_pair[100.0]
+    saved = load_checkpoint(run_dir / CHECKPOINT_NAME)["anchor"]
+    assert all(torch.equal(saved[k], v) for k, v in walker.state_dict().items())
+    copy = tmp_path / "run"
+    shutil.copytree(run_dir, copy)
+    assert resume(copy, 360, progress=False, log=lambda _: None)["global_step"] == 360
+    again = load_checkpoint(copy / CHECKPOINT_NAME)["anchor"]
+    assert all(torch.equal(again[k], v) for k, v in saved.items())  # the walker, not the actor
+    for spoil, message in [(None, "holds no anchor"), ({"net.0.weight": 1}, "anchor does not fit")]:
+        payload = load_checkpoint(copy / CHECKPOINT_NAME)
+        if spoil is None:
+            del payload["anchor"]
+        else:
+            payload["anchor"] = spoil
+        torch.save(payload, copy / CHECKPOINT_NAME)
+        with pytest.raises(CheckpointError, match=message):
+            resume(copy, 400, progress=False, log=lambda _: None)
+
+
+def test_the_anchor_weight_falls_after_the_frozen_steps(tmp_path):
+    cfg = warm(anchor_coef=0.4, anchor_steps=100, actor_frozen_steps=20)
+    run = TQCRun.start(cfg, tmp_path / "run", log=lambda _: None)
+    try:
+        weights = [run.anchor.weight(n) for n in (0, 19, 20, 70, 120, 500)]
+        assert weights == pytest.approx([0.0, 0.0, 0.4, 0.2, 0.0, 0.0])
+        # An actor step without the critic's Q(s, pi(s)) before it is not TQC.train's: said so.
+        run.model._n_updates = 20
+        with pytest.raises(RuntimeError, match="TQC.train is not the one"):
+            run.model.actor.optimizer.step()
+    finally:
+        run.close()
+
+
 def test_a_walker_that_does_not_fit_is_refused_as_a_start(tmp_path):
     with pytest.raises(CheckpointError, match="does not fit this run's .--actor-hidden 32 32"):
         TQCRun.start(tiny(init_from="ppo-hardcore"), tmp_path / "run", log=lambda _: None)
@@ -342,6 +412,11 @@ def test_a_run_whose_state_is_spoiled_is_refused_by_name(tiny_run, tmp_path, spo
         ({"actor_frozen_steps": -1}, "actor_frozen_steps"),
         ({"actor_frozen_steps": True}, "actor_frozen_steps"),
         ({"ent_coef_init": 0.0}, "ent_coef_init"),
+        ({"anchor_coef": 0.4}, "give --init-from"),
+        ({"anchor_coef": -0.1, "init_from": "ppo-hardcore"}, "anchor_coef"),
+        ({"anchor_steps": -1}, "anchor_steps"),
+        ({"algo": "ppo", "anchor_coef": 0.4, "init_from": "ppo-hardcore"}, "TQC's; ppo takes"),
+        ({"algo": "ppo", "actor_frozen_steps": 10}, "TQC's; ppo takes"),
         ({"ent_coef": 0.01}, "drop --ent-coef"),
         ({"target_kl": 0.03}, "drop --target-kl"),
     ],
