@@ -369,13 +369,13 @@ class TQCRun:
             **self._probe(),
         }
         self._log.update(row, curiosity=False)
-        self._log.flush()
+        self._log.flush()  # for whoever reads the logs between the (rare) checkpoints
         if self.anchor is not None:
             weight = self.anchor.weight(self.model._n_updates)  # noqa: SLF001
             self._say(
                 f"{self.view.global_step} steps: anchor weight {weight:.3g}, "
                 f"distance to the walker {self.anchor.last_distance:.4f}"
-            )  # for whoever reads the logs between the (rare) checkpoints
+            )
 
     def _probe(self) -> dict[str, float]:
         """The policy's entropy (the squashed Gaussian's, estimated from its log-likelihood of
@@ -398,9 +398,11 @@ class TQCRun:
         return agents_actor(self.model, self.cfg, input_dim, self.act_dim)
 
     def _anchor_to(self, walker: Actor) -> None:
+        """Hold the actor near ``walker`` (``agents.tqc_anchor``)."""
         cfg = self.cfg
-        frozen = cfg.actor_frozen_steps
-        self.anchor = Anchor(self.model, walker, cfg.anchor_coef, cfg.anchor_steps, frozen)
+        self.anchor = Anchor(
+            self.model, walker, cfg.anchor_coef, cfg.anchor_steps, cfg.actor_frozen_steps
+        )
 
     def validate(self) -> None:
         row = self.validation.validate(
