@@ -220,8 +220,8 @@ def anchored_pair(tmp_path_factory):
     each run's final actor, the walker it started from, and the buffer's states."""
     out = {}
     for coef in (0.0, 100.0):
-        run = TQCRun.start(warm(anchor_coef=coef, actor_frozen_steps=50), tmp_path_factory.mktemp("tqc") / "run",
-                           log=lambda _: None)  # fmt: skip
+        cfg = warm(anchor_coef=coef, actor_frozen_steps=50)
+        run = TQCRun.start(cfg, tmp_path_factory.mktemp("tqc") / "run", log=lambda _: None)
         try:
             walker = run.walker_actor()
             run.learn()
