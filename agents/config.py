@@ -208,7 +208,7 @@ class Config:
     the batch's mean absolute value (TD3+BC's 1/alpha is 0.4; ``agents.tqc_anchor``). 0: none."""
     anchor_steps: int = 0
     """Gradient steps over which ``anchor_coef`` falls linearly to 0, from the actor's first
-    update (after ``actor_frozen_steps``). 0: it stays."""
+    update (after ``actor_frozen_steps``; in whole ``train`` calls as those). 0: it stays."""
 
     # --- curiosity (algo = ppo-icm) ------------------------------------------------------------
     icm_variant: str = "forward"
@@ -264,7 +264,7 @@ class Config:
             value = getattr(self, name)
             if not isinstance(value, int) or isinstance(value, bool) or value < 0:
                 raise UsageError(f"{name} must be an integer >= 0 (0: picked), got {value!r}")
-        for name in ("actor_frozen_steps", "anchor_coef"):
+        for name in ("actor_frozen_steps", "anchor_coef", "anchor_steps"):
             if self.algo != "tqc" and getattr(self, name):
                 raise UsageError(f"{name} is TQC's; {self.algo} takes none: give --algo tqc")
         if self.algo != "tqc" and self.batch_size % self.num_envs:  # PPO's rollout
@@ -330,6 +330,8 @@ class Config:
             raise UsageError(
                 "anchor_coef holds the actor near the walker it starts from: give --init-from"
             )
+        if self.anchor_steps and not self.anchor_coef:
+            raise UsageError("anchor_steps is the decay of --anchor-coef: give it too")
 
     def _check_numbers(self) -> None:
         """The float fields finite and in range, the layer widths positive (the command line

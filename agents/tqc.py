@@ -276,9 +276,10 @@ class TQCRun:
             if cfg.anchor_coef:
                 if "anchor" not in payload:
                     raise CheckpointError(f"{run_dir / CHECKPOINT_NAME} holds no anchor")
-                obs_dim = run.view.observation_space.shape[0]
+                input_dim = run.view.observation_space.shape[0]
                 hidden = tuple(cfg.actor_hidden)
-                run._anchor_to(restored_walker(payload["anchor"], obs_dim, run.act_dim, hidden))
+                walker = restored_walker(payload["anchor"], input_dim, run.act_dim, hidden)
+                run._anchor_to(walker)
             run.view.load_state_dict(payload["view"])
             # SB3's load seeded every generator with the run's seed: back to where they were.
             if "rng" in payload:
@@ -366,7 +367,7 @@ class TQCRun:
             "policy_loss": float(values.get("train/actor_loss", nan)),
             "value_loss": float(values.get("train/critic_loss", nan)),
             "intrinsic_reward": 0.0,
-            **self._probe(),
+            **self._probe(states := self._probe_states()),
         }
         self._log.update(row, curiosity=False)
         self._log.flush()  # for whoever reads the logs between the (rare) checkpoints
@@ -374,19 +375,22 @@ class TQCRun:
             weight = self.anchor.weight(self.model._n_updates)  # noqa: SLF001
             self._say(
                 f"{self.view.global_step} steps: anchor weight {weight:.3g}, "
-                f"distance to the walker {self.anchor.last_distance:.4f}"
+                f"mean squared distance to the walker {self.anchor.distance(states):.4f}"
             )
 
-    def _probe(self) -> dict[str, float]:
-        """The policy's entropy (the squashed Gaussian's, estimated from its log-likelihood of
-        its own actions) and the critics' value (all their quantiles' mean) at ``PROBE_STATES``
-        states of the replay buffer. Drawn from generators of its own: the run's do not move."""
+    def _probe_states(self) -> torch.Tensor:
+        """``PROBE_STATES`` states of the replay buffer, drawn from a generator of their own
+        (the run's do not move)."""
         buffer = self.model.replay_buffer
         rows = buffer.buffer_size if buffer.full else buffer.pos
         picks = np.random.default_rng(self.view.global_step).integers(
             (rows, buffer.n_envs), size=(PROBE_STATES, 2)
         )
-        states = torch.as_tensor(buffer.observations[picks[:, 0], picks[:, 1]])
+        return torch.as_tensor(buffer.observations[picks[:, 0], picks[:, 1]])
+
+    def _probe(self, states: torch.Tensor) -> dict[str, float]:
+        """The policy's entropy (the squashed Gaussian's, estimated from its log-likelihood of
+        its own actions) and the critics' value (all their quantiles' mean) at ``states``."""
         with torch.no_grad(), torch.random.fork_rng(devices=[]):
             actions, log_prob = self.model.actor.action_log_prob(states)
             quantiles = self.model.critic(states, actions)  # states x critics x quantiles
@@ -400,9 +404,7 @@ class TQCRun:
     def _anchor_to(self, walker: Actor) -> None:
         """Hold the actor near ``walker`` (``agents.tqc_anchor``)."""
         cfg = self.cfg
-        self.anchor = Anchor(
-            self.model, walker, cfg.anchor_coef, cfg.anchor_steps, cfg.actor_frozen_steps
-        )
+        self.anchor = Anchor(self.model, walker, cfg.anchor_coef, cfg.anchor_steps)
 
     def validate(self) -> None:
         row = self.validation.validate(

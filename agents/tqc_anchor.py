@@ -11,8 +11,9 @@ the same whatever the rewards:
 
 mu the actor's deterministic action, mu_0 the walker's, the second mean over the batch and the
 action's 4 values (TD3+BC's mean squared error), |Q| the batch's mean absolute
-Q(s, a ~ pi(s)) (a constant), w = ``Config.anchor_coef`` (TD3+BC's 1/alpha is 0.4), decaying
-linearly to 0 over ``Config.anchor_steps`` gradient steps from the actor's first update
+Q(s, a ~ pi(s)) (a constant), w = ``Config.anchor_coef``. TD3+BC's loss, -(2.5 / |Q|) Q + mse,
+is this one with w = 1 / 2.5 = 0.4 times 2.5 / |Q| (a scale that Adam's steps nearly ignore).
+w falls linearly to 0 over ``Config.anchor_steps`` gradient steps from the actor's first update
 (kickstarting's annealed teacher, Schmitt et al. 2018, arXiv 1803.03835): the walker is a place
 to start from, which the critics may lead away from once they know its neighbourhood.
 
@@ -36,26 +37,36 @@ if TYPE_CHECKING:
 
 
 class Anchor:
-    """The term on ``model``'s actor toward ``walker`` (``Actor``, the warm start's actions;
-    kept still). ``coef``, ``steps`` and ``frozen`` (the actor's frozen gradient steps) are the
-    config's ``anchor_coef``, ``anchor_steps`` and ``actor_frozen_steps``."""
+    """The term on ``model``'s actor (a ``WarmStartTQC``) toward ``walker`` (``Actor``, the warm
+    start's actions; kept still): ``coef`` and ``steps`` are the config's ``anchor_coef`` and
+    ``anchor_steps``. Its hooks hold it, and through it the model, for as long as the critic
+    and the optimizer live (so a deepcopy of either copies the model too)."""
 
-    def __init__(self, model: TQC, walker: Actor, coef: float, steps: int, frozen: int) -> None:
+    def __init__(self, model: TQC, walker: Actor, coef: float, steps: int) -> None:
         self.model, self.walker = model, walker.requires_grad_(False)
-        self.coef, self.steps, self.frozen = coef, steps, frozen
+        self.coef, self.steps = coef, steps
         self._batch: tuple[torch.Tensor, torch.Tensor] | None = None
-        self.last_distance = float("nan")  # mean (mu - mu_0)^2 of the latest batch
-        model.critic.register_forward_hook(self._keep_batch)
-        model.actor.optimizer.register_step_pre_hook(self._add_gradient)
+        self.hooks = (
+            model.critic.register_forward_hook(self._keep_batch),
+            model.actor.optimizer.register_step_pre_hook(self._add_gradient),
+        )
 
     def weight(self, updates: int) -> float:
-        """w after ``updates`` gradient steps: ``coef`` from the first unfrozen one, falling
-        linearly to 0 over ``steps`` of them (``steps`` 0: it stays)."""
-        if updates < self.frozen:  # the actor's learning rate is 0: nothing to hold
+        """w in the ``train`` call after ``updates`` gradient steps: 0 while the actor is
+        frozen (``actor_frozen_steps``), then ``coef`` falling linearly to 0 over ``steps`` of
+        them (``steps`` 0: it stays)."""
+        frozen = self.model.actor_frozen_steps
+        if updates < frozen:  # the actor's learning rate is 0: nothing to hold
             return 0.0
         if self.steps == 0:
             return self.coef
-        return self.coef * max(0.0, 1.0 - (updates - self.frozen) / self.steps)
+        return self.coef * max(0.0, 1.0 - (updates - frozen) / self.steps)
+
+    def distance(self, states: torch.Tensor) -> float:
+        """mean((mu(s) - mu_0(s))^2) over ``states``: how far the actor has gone."""
+        with torch.no_grad():
+            ours = self.model.actor(states, deterministic=True)
+            return float((ours - self.walker(states)).square().mean())
 
     def _keep_batch(self, _critic: Any, inputs: tuple[torch.Tensor, ...], out: Any) -> None:
         states, actions = inputs
@@ -77,9 +88,7 @@ class Anchor:
             ours = self.model.actor(states, deterministic=True)
             with torch.no_grad():
                 theirs = self.walker(states)
-            distance = (ours - theirs).square().mean()
-            (weight * q_scale * distance).backward()
-        self.last_distance = float(distance.detach())
+            (weight * q_scale * (ours - theirs).square().mean()).backward()
 
     def state_dict(self) -> dict[str, torch.Tensor]:
         """The walker's actor, for the run's checkpoint (the warm start's file may move)."""
@@ -88,7 +97,8 @@ class Anchor:
 
 def restored_walker(state: Any, input_dim: int, act_dim: int, hidden: tuple[int, ...]) -> Actor:
     """The anchor's walker from a checkpoint's ``anchor``; CheckpointError if it does not fit."""
-    walker = Actor(input_dim, act_dim, hidden)
+    with torch.random.fork_rng(devices=[]):  # its initial weights, replaced, draw from none
+        walker = Actor(input_dim, act_dim, hidden)
     try:
         walker.load_state_dict(state)
     except Exception as err:  # noqa: BLE001 (not a dict, wrong keys or shapes)

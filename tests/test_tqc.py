@@ -241,7 +241,7 @@ def test_the_anchor_holds_the_actor_near_the_walker_it_started_from(anchored_pai
     far, near = mean_distance(free, walker, states), mean_distance(held, walker, states)
     assert near < far / 4, (near, far)  # the same run but for the term
     assert near > 1e-4  # held, not frozen: the critics still move it
-    assert 0.0 < held_anchor.last_distance < far
+    assert held_anchor.distance(states) == pytest.approx(near, rel=1e-5)
 
 
 def test_an_anchored_run_resumes_with_its_anchor(anchored_pair, tmp_path):
@@ -291,12 +291,26 @@ def test_a_tqc_walker_refuses_stochastic_play_and_ppo_starts(tiny_run, tmp_path)
         train(cfg, tmp_path / "ppo", progress=False, log=lambda _: None)
 
 
+# The runs killed and resumed: a fresh one, and one warm-started and anchored from the 20th
+# of its 150 gradient steps.
+KILLED = {
+    "fresh": lambda: tiny(total_steps=400),
+    "anchored": lambda: warm(total_steps=400, anchor_coef=100.0, actor_frozen_steps=20),
+}
+
+
 @pytest.fixture(scope="module")
-def whole_run(tmp_path_factory):
-    """The run the killed ones are held against: 400 steps, never stopped."""
-    run_dir = tmp_path_factory.mktemp("tqc") / "whole"
-    train(tiny(total_steps=400), run_dir, progress=False, log=lambda _: None)
-    return run_dir
+def whole_runs(tmp_path_factory):
+    """The runs the killed ones are held against, by KILLED's names: never stopped."""
+    done = {}
+
+    def whole(kind):
+        if kind not in done:
+            done[kind] = tmp_path_factory.mktemp("tqc") / kind
+            train(KILLED[kind](), done[kind], progress=False, log=lambda _: None)
+        return done[kind]
+
+    return whole
 
 
 def validated_at(run_dir):
@@ -305,11 +319,14 @@ def validated_at(run_dir):
 
 
 # Saved during the uniform actions before learning_starts (100), and after them.
-@pytest.mark.parametrize(("saved_at", "killed_at"), [(60, 80), (200, 310)])
+@pytest.mark.parametrize(
+    ("kind", "saved_at", "killed_at"),
+    [("fresh", 60, 80), ("fresh", 200, 310), ("anchored", 200, 310)],
+)
 def test_a_killed_run_goes_on_as_if_never_stopped(
-    whole_run, tmp_path, monkeypatch, saved_at, killed_at
+    whole_runs, tmp_path, monkeypatch, kind, saved_at, killed_at
 ):
-    run_dir = tmp_path / "run"
+    run_dir, whole_run = tmp_path / "run", whole_runs(kind)
     original = TQCRun.between_steps
 
     def killed(self):  # saves, then logs on (a validation at 150 and 300) until killed
@@ -321,7 +338,7 @@ def test_a_killed_run_goes_on_as_if_never_stopped(
 
     monkeypatch.setattr(TQCRun, "between_steps", killed)
     with pytest.raises(KeyboardInterrupt):
-        train(tiny(total_steps=400), run_dir, progress=False, log=lambda _: None)
+        train(KILLED[kind](), run_dir, progress=False, log=lambda _: None)
     monkeypatch.undo()
     assert load_checkpoint(run_dir / CHECKPOINT_NAME)["counters"]["global_step"] == saved_at
     assert validated_at(run_dir) == [s for s in (150, 300) if s <= killed_at]
@@ -415,6 +432,8 @@ def test_a_run_whose_state_is_spoiled_is_refused_by_name(tiny_run, tmp_path, spo
         ({"anchor_coef": 0.4}, "give --init-from"),
         ({"anchor_coef": -0.1, "init_from": "ppo-hardcore"}, "anchor_coef"),
         ({"anchor_steps": -1}, "anchor_steps"),
+        ({"anchor_steps": 100, "init_from": "ppo-hardcore"}, "give it too"),
+        ({"algo": "ppo", "anchor_steps": 100}, "TQC's; ppo takes"),
         ({"algo": "ppo", "anchor_coef": 0.4, "init_from": "ppo-hardcore"}, "TQC's; ppo takes"),
         ({"algo": "ppo", "actor_frozen_steps": 10}, "TQC's; ppo takes"),
         ({"ent_coef": 0.01}, "drop --ent-coef"),
