@@ -26,6 +26,7 @@ from agents.errors import UsageError
 from agents.history import ObservationHistory, flat, network_input_dim
 from agents.networks import Actor
 from agents.normalizer import IdentityNormalizer, RunningNormalizer
+from agents.obstacles import CourseTally, final_x, format_obstacles, obstacle_table
 from agents.vecenv import check_env_id, check_spaces, fell, make_vector_env
 
 SOLVED_SCORE = 300.0
@@ -162,6 +163,11 @@ class EvalResult:
     # Each reward term's sum per episode, where the env's info reports the terms (``reward_*``,
     # as PlanarBiped's and Gymnasium's MuJoCo envs do; Box2D's does not): what a return is made of.
     reward_terms: dict[str, list[float]] = field(default_factory=dict)
+    # On hardcore courses of the native env (which tells its courses): per episode, where it
+    # fell (an obstacle's kind, "grass", or "" where it did not fall) and the kinds of the
+    # obstacles it reached, in order (``agents.obstacles``).
+    fell_at: list[str] = field(default_factory=list)
+    reached: list[list[str]] = field(default_factory=list)
 
     @property
     def first_window_mean(self) -> float:
@@ -193,6 +199,7 @@ class EvalResult:
             "best_100_mean": self.best_window_mean,
             "solved": bool(len(r) >= SOLVED_WINDOW and self.first_window_mean >= SOLVED_SCORE),
             "reward_terms_mean": {k: float(np.mean(v)) for k, v in self.reward_terms.items()},
+            **({"obstacles": obstacle_table(self.fell_at, self.reached)} if self.reached else {}),
         }
 
 
@@ -217,6 +224,8 @@ def run_episodes(
         check_spaces(envs)
         obs, _ = envs.reset()
         reset()
+        courses = getattr(envs, "terrains", None)  # the native env's; None: they are not told
+        tally = CourseTally(courses, episodes) if courses and courses[0].boxes.size else None
         returns = np.full(episodes, np.nan)
         lengths = np.zeros(episodes, np.int64)
         fallen = np.zeros(episodes, bool)
@@ -241,14 +250,19 @@ def run_episodes(
                     returns[g], lengths[g] = ep_ret[i], ep_len[i]
                     fallen[g] = fell(info, int(i), float(reward[i]), bool(term[i]))
                     terms[g] = ep_terms[i]
+                    if tally is not None:
+                        tally.finished(g, i, final_x(info, int(i)), bool(fallen[g]))
                     done_count += 1
                 k[i] += 1
                 ep_ret[i], ep_len[i], ep_terms[i] = 0.0, 0, 0.0
+            if tally is not None and done.any():
+                tally.started(np.flatnonzero(done), envs.terrains)
     finally:
         envs.close()
     return EvalResult(
         env_id, policy.deterministic, seed, returns.tolist(), lengths.tolist(), fallen.tolist(),
         dict(env_kwargs or {}), {name: terms[:, j].tolist() for j, name in enumerate(names)},
+        *((tally.fell_at, tally.reached) if tally is not None else ()),
     )  # fmt: skip
 
 
@@ -285,6 +299,8 @@ def format_table(result: EvalResult, source: str = "") -> str:
         f"{s['std']:.1f} | {s['passing_rate']:.3f} | {'yes' if s['solved'] else 'no'} |",
         "",
     ]
+    if "obstacles" in s:
+        lines.append(f"falls by obstacle: {format_obstacles(s['obstacles'])}")
     if s["reward_terms_mean"]:
         parts = [f"{k.removeprefix('reward_')} {v:.1f}" for k, v in s["reward_terms_mean"].items()]
         lines.append(f"the average episode's reward terms: {', '.join(parts)}")
@@ -318,6 +334,8 @@ def evaluate(
     result = run_episodes(policy, env_id, episodes, seed, num_envs, env_kwargs)
     if json_out is not None:
         # As given (a shipped name or a run's path), not resolved: the file travels.
-        data = {**result.summary(), "checkpoint": str(path), **asdict(result)}
+        episodes = asdict(result)
+        del episodes["reached"]  # a dozen obstacles an episode: the summary's table counts them
+        data = {**result.summary(), "checkpoint": str(path), **episodes}
         Path(json_out).write_text(json.dumps(data, indent=1) + "\n")
     return result

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
@@ -48,6 +49,54 @@ class Terrain:
         """Write the course to an ``.npz`` file (numpy adds the suffix if ``path`` has none),
         for ``load_terrain`` or a reset's options."""
         np.savez(path, **self.as_dict())
+
+
+class Obstacle(NamedTuple):
+    """One obstacle of a hardcore course: ``kind`` (one of ``OBSTACLE_KINDS``) and the x span
+    of its boxes."""
+
+    kind: str
+    x_min: float
+    x_max: float
+
+
+OBSTACLE_KINDS = ("stump", "pit", "stairs up", "stairs down")
+
+
+def obstacles(terrain: Terrain) -> list[Obstacle]:
+    """The course's obstacles in order, told apart by their boxes as ``generate_terrain`` makes
+    them: a stump is one square box (1 or 2 steps a side), a pit two walls 1 step wide and 4 deep,
+    stairs 3 or 4 boxes 4 steps wide and 1 high, each rising or each falling by one step. An
+    obstacle's boxes are consecutive in ``terrain.boxes`` and a grass stretch lies between two
+    obstacles. ValueError on boxes of any other shape (a hand-made course)."""
+    found: list[Obstacle] = []
+    boxes = [tuple(float(v) for v in box) for box in terrain.boxes]
+    i = 0
+    while i < len(boxes):
+        x0, y0, x1, y1 = boxes[i]
+        steps_wide, steps_high = (x1 - x0) / TERRAIN_STEP, (y1 - y0) / TERRAIN_STEP
+        if _near(steps_wide, 1) and _near(steps_high, 4):  # a pit's near wall, then its far one
+            if i + 1 == len(boxes) or not _near(boxes[i + 1][3], y1):
+                raise ValueError(f"box {i}: a pit's wall without the other")
+            found.append(Obstacle("pit", x0, boxes[i + 1][2]))
+            i += 2
+        elif _near(steps_wide, steps_high) and (_near(steps_wide, 1) or _near(steps_wide, 2)):
+            found.append(Obstacle("stump", x0, x1))
+            i += 1
+        elif _near(steps_wide, 4) and _near(steps_high, 1):
+            j = i + 1  # the next steps start where the last one ends
+            while j < len(boxes) and _near(boxes[j][0], boxes[j - 1][2], TERRAIN_STEP * 1e-6):
+                j += 1
+            rise = boxes[i + 1][3] - y1 if j > i + 1 else 0.0
+            found.append(Obstacle("stairs up" if rise > 0 else "stairs down", x0, boxes[j - 1][2]))
+            i = j
+        else:
+            raise ValueError(f"box {i} {boxes[i]} is none of the hardcore obstacles' boxes")
+    return found
+
+
+def _near(a: float, b: float, tolerance: float = 1e-6) -> bool:
+    return abs(a - b) <= tolerance
 
 
 def load_terrain(path: str | Path) -> Terrain:
