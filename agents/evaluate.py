@@ -164,9 +164,10 @@ class EvalResult:
     # as PlanarBiped's and Gymnasium's MuJoCo envs do; Box2D's does not): what a return is made of.
     reward_terms: dict[str, list[float]] = field(default_factory=dict)
     # On hardcore courses of the native env (which tells its courses): per episode, where it
-    # fell (an obstacle's kind, "grass", or "" where it did not fall) and the kinds of the
-    # obstacles it reached, in order (``agents.obstacles``).
-    fell_at: list[str] = field(default_factory=list)
+    # stopped short of the course's end, by a fall or at the time limit (an obstacle's kind,
+    # "grass", or "" where it finished), and the kinds of the obstacles it reached, in order
+    # (``agents.obstacles``).
+    stopped_at: list[str] = field(default_factory=list)
     reached: list[list[str]] = field(default_factory=list)
 
     @property
@@ -199,7 +200,11 @@ class EvalResult:
             "best_100_mean": self.best_window_mean,
             "solved": bool(len(r) >= SOLVED_WINDOW and self.first_window_mean >= SOLVED_SCORE),
             "reward_terms_mean": {k: float(np.mean(v)) for k, v in self.reward_terms.items()},
-            **({"obstacles": obstacle_table(self.fell_at, self.reached)} if self.reached else {}),
+            **(
+                {"obstacles": obstacle_table(self.stopped_at, self.fallen, self.reached)}
+                if self.reached
+                else {}
+            ),
         }
 
 
@@ -224,8 +229,8 @@ def run_episodes(
         check_spaces(envs)
         obs, _ = envs.reset()
         reset()
-        courses = getattr(envs, "terrains", None)  # the native env's; None: they are not told
-        tally = CourseTally(courses, episodes) if courses and courses[0].boxes.size else None
+        hardcore = getattr(getattr(envs, "options", None), "hardcore", False)  # the native env
+        tally = CourseTally(envs.terrains, episodes) if hardcore else None
         returns = np.full(episodes, np.nan)
         lengths = np.zeros(episodes, np.int64)
         fallen = np.zeros(episodes, bool)
@@ -251,7 +256,8 @@ def run_episodes(
                     fallen[g] = fell(info, int(i), float(reward[i]), bool(term[i]))
                     terms[g] = ep_terms[i]
                     if tally is not None:
-                        tally.finished(g, i, final_x(info, int(i)), bool(fallen[g]))
+                        stopped = bool(fallen[g] or trunc[i])
+                        tally.finished(g, i, final_x(info, int(i)), stopped)
                     done_count += 1
                 k[i] += 1
                 ep_ret[i], ep_len[i], ep_terms[i] = 0.0, 0, 0.0
@@ -262,7 +268,7 @@ def run_episodes(
     return EvalResult(
         env_id, policy.deterministic, seed, returns.tolist(), lengths.tolist(), fallen.tolist(),
         dict(env_kwargs or {}), {name: terms[:, j].tolist() for j, name in enumerate(names)},
-        *((tally.fell_at, tally.reached) if tally is not None else ()),
+        *((tally.stopped_at, tally.reached) if tally is not None else ()),
     )  # fmt: skip
 
 
@@ -300,7 +306,7 @@ def format_table(result: EvalResult, source: str = "") -> str:
         "",
     ]
     if "obstacles" in s:
-        lines.append(f"falls by obstacle: {format_obstacles(s['obstacles'])}")
+        lines.append(f"where episodes stopped: {format_obstacles(s['obstacles'])}")
     if s["reward_terms_mean"]:
         parts = [f"{k.removeprefix('reward_')} {v:.1f}" for k, v in s["reward_terms_mean"].items()]
         lines.append(f"the average episode's reward terms: {', '.join(parts)}")

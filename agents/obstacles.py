@@ -1,11 +1,13 @@
-"""Where walkers fall on hardcore courses: each fall put to the obstacle it happened at.
+"""Where walkers stop on hardcore courses: each fall, and each episode that ran out of time,
+put to the obstacle it happened at.
 
 An evaluation on the native env (``agents.evaluate.run_episodes``) knows each episode's course
 (its obstacles: ``bipedal_mj.terrain.obstacles``) and where the hull was when it ended
-(``info["x_position"]``). A fall belongs to the obstacle whose boxes' span is nearest the hull's
-x, if within ``REACH`` of it, else to the grass; an obstacle counts as reached once the hull came
-within ``REACH`` of its start. A kind's falls over its reaches is then how often that obstacle
-stops the walker: what a curriculum or a learner has to work on.
+(``info["x_position"]``). An episode that stopped short of the course's end, by a fall or at the
+time limit (stuck), belongs to the obstacle whose boxes' span is nearest the hull's x, if within
+``REACH`` of it, else to the grass; an obstacle counts as reached once the hull came within
+``REACH`` of its start. A kind's falls and time-outs over its reaches say how often that
+obstacle stops the walker: what a curriculum or a learner has to work on.
 """
 
 from __future__ import annotations
@@ -25,11 +27,11 @@ GRASS = "grass"
 
 class CourseTally:
     """The obstacles of the course each env row runs, and for each finished episode where it
-    fell and which obstacles it reached."""
+    stopped and which obstacles it reached."""
 
     def __init__(self, courses: list[Terrain], episodes: int) -> None:
         self._rows = [obstacles(course) for course in courses]
-        self.fell_at = [""] * episodes
+        self.stopped_at = [""] * episodes
         self.reached: list[list[str]] = [[] for _ in range(episodes)]
 
     def started(self, rows: np.ndarray, courses: list[Terrain]) -> None:
@@ -37,16 +39,17 @@ class CourseTally:
         for row in rows:
             self._rows[row] = obstacles(courses[row])
 
-    def finished(self, episode: int, row: int, x: float, fallen: bool) -> None:
-        """Episode ``episode`` ended on ``row`` with the hull at ``x``."""
+    def finished(self, episode: int, row: int, x: float, stopped: bool) -> None:
+        """Episode ``episode`` ended on ``row`` with the hull at ``x``, ``stopped`` short of
+        the course's end (a fall, the time limit)."""
         course = self._rows[row]
         self.reached[episode] = [o.kind for o in course if o.x_min - REACH <= x]
-        if fallen:
-            self.fell_at[episode] = fall_place(course, x)
+        if stopped:
+            self.stopped_at[episode] = stop_place(course, x)
 
 
-def fall_place(course: list[Obstacle], x: float) -> str:
-    """The kind of the obstacle a fall with the hull at ``x`` happened at, or ``GRASS``."""
+def stop_place(course: list[Obstacle], x: float) -> str:
+    """The kind of the obstacle nearest the hull's ``x`` within ``REACH``, or ``GRASS``."""
     distance, kind = min(
         ((max(o.x_min - x, x - o.x_max, 0.0), o.kind) for o in course), default=(math.inf, GRASS)
     )
@@ -61,23 +64,35 @@ def final_x(info: dict[str, Any], row: int) -> float:
     return float(np.asarray(source["x_position"])[row])
 
 
-def obstacle_table(fell_at: list[str], reached: list[list[str]]) -> dict[str, dict[str, Any]]:
-    """Per obstacle kind: times reached, falls at it and their share; and the falls on grass."""
+def obstacle_table(
+    stopped_at: list[str], fallen: list[bool], reached: list[list[str]]
+) -> dict[str, dict[str, Any]]:
+    """Per obstacle kind: times reached, falls and time-outs (``stuck``) at it, and their shares
+    of the reaches; for the grass, its falls and time-outs."""
     table: dict[str, dict[str, Any]] = {}
-    for kind in OBSTACLE_KINDS:
-        times = sum(kinds.count(kind) for kinds in reached)
-        falls = fell_at.count(kind)
-        rate = falls / times if times else 0.0
-        table[kind] = {"reached": times, "fell": falls, "fall_rate": rate}
-    table[GRASS] = {"fell": fell_at.count(GRASS)}
+    for kind in (*OBSTACLE_KINDS, GRASS):
+        falls = sum(place == kind and fell for place, fell in zip(stopped_at, fallen, strict=True))
+        stuck = stopped_at.count(kind) - falls
+        table[kind] = {"fell": falls, "stuck": stuck}
+        if kind != GRASS:
+            times = sum(kinds.count(kind) for kinds in reached)
+            table[kind] |= {
+                "reached": times,
+                "fall_rate": falls / times if times else 0.0,
+                "stuck_rate": stuck / times if times else 0.0,
+            }
     return table
 
 
 def format_obstacles(table: dict[str, dict[str, Any]]) -> str:
-    """``stump 12 of 300 (4 %), ...; grass 3``: falls of reaches, per kind."""
-    parts = [
-        f"{kind} {row['fell']} of {row['reached']} ({100 * row['fall_rate']:.0f} %)"
-        for kind, row in table.items()
-        if kind != GRASS
-    ]
-    return f"{', '.join(parts)}; on grass {table[GRASS]['fell']}"
+    """``pit 300 reached, 12 falls (4 %), 3 stuck (1 %); ...``, per kind."""
+
+    def stops(row: dict[str, Any]) -> str:
+        if "reached" not in row:
+            return f"{row['fell']} falls, {row['stuck']} stuck"
+        return (
+            f"{row['reached']} reached, {row['fell']} falls ({100 * row['fall_rate']:.0f} %), "
+            f"{row['stuck']} stuck ({100 * row['stuck_rate']:.0f} %)"
+        )
+
+    return "; ".join(f"{kind} {stops(row)}" for kind, row in table.items())

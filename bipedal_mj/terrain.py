@@ -60,15 +60,15 @@ class Obstacle(NamedTuple):
     x_max: float
 
 
-OBSTACLE_KINDS = ("stump", "pit", "stairs up", "stairs down")
+OBSTACLE_KINDS = ("low stump", "high stump", "pit", "stairs up", "stairs down")
 
 
 def obstacles(terrain: Terrain) -> list[Obstacle]:
     """The course's obstacles in order, told apart by their boxes as ``generate_terrain`` makes
-    them: a stump is one square box (1 or 2 steps a side), a pit two walls 1 step wide and 4 deep,
-    stairs 3 or 4 boxes 4 steps wide and 1 high, each rising or each falling by one step. An
-    obstacle's boxes are consecutive in ``terrain.boxes`` and a grass stretch lies between two
-    obstacles. ValueError on boxes of any other shape (a hand-made course)."""
+    them: a stump is one square box (1 step a side: low; 2: high), a pit two walls 1 step wide
+    and 4 deep, stairs 3 or 4 boxes 4 steps wide and 1 high, each rising or each falling by one
+    step. An obstacle's boxes are consecutive in ``terrain.boxes`` and a grass stretch lies
+    between two obstacles. ValueError on boxes of any other shape (a hand-made course)."""
     found: list[Obstacle] = []
     boxes = [tuple(float(v) for v in box) for box in terrain.boxes]
     i = 0
@@ -81,7 +81,7 @@ def obstacles(terrain: Terrain) -> list[Obstacle]:
             found.append(Obstacle("pit", x0, boxes[i + 1][2]))
             i += 2
         elif _near(steps_wide, steps_high) and (_near(steps_wide, 1) or _near(steps_wide, 2)):
-            found.append(Obstacle("stump", x0, x1))
+            found.append(Obstacle("low stump" if _near(steps_wide, 1) else "high stump", x0, x1))
             i += 1
         elif _near(steps_wide, 4) and _near(steps_high, 1):
             j = i + 1  # the next steps start where the last one ends
