@@ -104,6 +104,9 @@ class PlanarBipedEnv(TaskEnv, gym.Env):
     | ``terrain_roughness`` | ``1.0`` | grass bumpiness; 1 is Box2D's, 0 flat |
     | ``obstacle_rate`` | ``1.0`` | hardcore: the chance a grass stretch ends in an obstacle; |
     |  |  | 1 is Box2D's course, lower for a curriculum |
+    | ``obstacle_weights`` | ``None`` | hardcore: each obstacle kind's chance times a weight, |
+    |  |  | e.g. ``{"high stump": 4}`` (kinds: ``bipedal_mj.terrain.OBSTACLE_KINDS``); |
+    |  |  | None is Box2D's draw |
     | ``frame_skip`` | ``4`` | MuJoCo steps per control step (50 control steps a second; v0: 5) |
     | ``contact_flag`` | ``"box2d"`` | ``"box2d"``: Box2D's listener (on within a landing's step, |
     |  |  | off when any contact ends); ``"touching"``: touched at the step's start |

@@ -23,7 +23,7 @@ import numpy as np
 from bipedal_mj.constants import INITIAL_RANDOM
 from bipedal_mj.domain import KNOBS, RANGE_KEYWORDS, DomainRanges, check_range
 from bipedal_mj.reward import RewardWeights
-from bipedal_mj.terrain import Terrain, terrain_from
+from bipedal_mj.terrain import Terrain, obstacle_chances, terrain_from
 from bipedal_mj.tiles import N_OBSTACLE_TILES, WINDOW_AHEAD, WINDOW_BEHIND
 
 # MuJoCo steps per control step: PlanarBiped-v1's (v0 took 5; the ids' version history).
@@ -46,6 +46,7 @@ class TaskOptions:
     fall_penalty: float = RewardWeights.fall
     terrain_roughness: float = 1.0
     obstacle_rate: float = 1.0
+    obstacle_weights: dict[str, float] | None = None
     frame_skip: int = FRAME_SKIP
     contact_flag: str = "box2d"
     toi_landing: bool = False
@@ -70,6 +71,18 @@ class TaskOptions:
         check_number("obstacle_rate", self.obstacle_rate, low=0.0, high=1.0)
         if self.obstacle_rate != 1.0 and not self.hardcore:
             raise ValueError("obstacle_rate is the hardcore courses' knob: give hardcore=True")
+        if self.obstacle_weights is not None:
+            if not isinstance(self.obstacle_weights, dict):
+                raise ValueError(
+                    "obstacle_weights must be a dict of obstacle kind to weight, got "
+                    f"{type(self.obstacle_weights).__name__}"
+                )
+            obstacle_chances(self.obstacle_weights)  # ValueError on what it cannot draw
+            if not self.hardcore:
+                raise ValueError(
+                    "obstacle_weights is the hardcore courses' knob: give hardcore=True"
+                )
+            object.__setattr__(self, "obstacle_weights", dict(self.obstacle_weights))
         check_int("frame_skip", self.frame_skip, low=1)
         check_bool("toi_landing", self.toi_landing)
         if self.start not in STARTS:

@@ -30,7 +30,8 @@ class BipedTask:
     """Resets, steps and scores ``n`` walkers, made with ``options``.
 
     Of ``options`` it reads the reward weights and the courses' settings (``hardcore``: stumps,
-    stairs and pits; ``terrain_roughness``; ``obstacle_rate``); its ``physics`` reads the rest.
+    stairs and pits; ``terrain_roughness``; ``obstacle_rate``, ``obstacle_weights``); its
+    ``physics`` reads the rest.
 
     Args:
         options: the task's settings, checked when they were made.
@@ -62,7 +63,7 @@ class BipedTask:
         given in ``terrains`` is run instead of the drawn one."""
         courses, drawn, domains = [], [], []
         hardcore, roughness = self.options.hardcore, self.options.terrain_roughness
-        obstacle_rate = self.options.obstacle_rate
+        obstacle_rate, obstacle_weights = self.options.obstacle_rate, self.options.obstacle_weights
         for k, (rng, push) in enumerate(zip(rngs, pushes, strict=True)):
             # Drawn from a generator of their own (bipedal_mj.domain.domain_rng), so the course
             # and push a seed draws next stay the plain env's.
@@ -70,7 +71,11 @@ class BipedTask:
             # Drawn even when a course is given, so the push that follows is the one this seed
             # draws: a course replayed with its seed replays its episode.
             course, box2d_push = draw_reset(
-                rng, hardcore, values.get("terrain_roughness", roughness), obstacle_rate
+                rng,
+                hardcore,
+                values.get("terrain_roughness", roughness),
+                obstacle_rate,
+                obstacle_weights,
             )
             given = None if terrains is None else terrains[k]
             courses.append(course if given is None else given)

@@ -95,6 +95,47 @@ def obstacles(terrain: Terrain) -> list[Obstacle]:
     return found
 
 
+# Each kind of OBSTACLE_KINDS as generate_terrain builds it: its state and its variant (a
+# stump's size in steps, the stairs' direction), and its chance in Box2D's draw.
+_OBSTACLE_DRAWS = {
+    "low stump": (STUMP, 1, 1 / 6),
+    "high stump": (STUMP, 2, 1 / 6),
+    "pit": (PIT, 0, 1 / 3),
+    "stairs up": (STAIRS, 1, 1 / 6),
+    "stairs down": (STAIRS, -1, 1 / 6),
+}
+
+
+def obstacle_chances(weights: dict[str, float]) -> np.ndarray:
+    """The chance of each kind of ``OBSTACLE_KINDS``, Box2D's times ``weights``, normalized;
+    ValueError for an unknown kind, a weight that is negative or not finite, or all 0."""
+    unknown = set(weights) - set(OBSTACLE_KINDS)
+    if unknown:
+        raise ValueError(
+            f"obstacle_weights: unknown kind {sorted(unknown)[0]!r}; the kinds are "
+            f"{', '.join(OBSTACLE_KINDS)}"
+        )
+    values = []
+    for kind in OBSTACLE_KINDS:
+        weight = weights.get(kind, 1.0)
+        if isinstance(weight, bool) or not isinstance(weight, int | float) or not weight >= 0:
+            raise ValueError(f"obstacle_weights[{kind!r}] must be a number >= 0, got {weight!r}")
+        if not np.isfinite(weight):
+            raise ValueError(f"obstacle_weights[{kind!r}] must be finite, got {weight!r}")
+        values.append(weight * _OBSTACLE_DRAWS[kind][2])
+    if sum(values) == 0:
+        raise ValueError("obstacle_weights: at least one kind needs a weight above 0")
+    return np.asarray(values) / sum(values)
+
+
+def _draw_obstacle(np_random: np.random.Generator, chances: np.ndarray) -> tuple[int, int]:
+    """A weighted course's next obstacle: its state and variant, from one uniform."""
+    at = int(np.searchsorted(np.cumsum(chances), np_random.random(), "right"))
+    kind = OBSTACLE_KINDS[min(at, len(OBSTACLE_KINDS) - 1)]  # (the sum may round below 1)
+    state, variant, _ = _OBSTACLE_DRAWS[kind]
+    return state, variant
+
+
 def _near(a: float, b: float, tolerance: float = 1e-6) -> bool:
     return abs(a - b) <= tolerance
 
@@ -144,10 +185,11 @@ def draw_reset(
     hardcore: bool = False,
     roughness: float = 1.0,
     obstacle_rate: float = 1.0,
+    obstacle_weights: dict[str, float] | None = None,
 ) -> tuple[Terrain, float]:
     """Box2D's reset's draws from ``np_random``, in its order: the course, then the horizontal
     push on the hull."""
-    course = generate_terrain(np_random, hardcore, roughness, obstacle_rate)
+    course = generate_terrain(np_random, hardcore, roughness, obstacle_rate, obstacle_weights)
     return course, float(np_random.uniform(-INITIAL_RANDOM, INITIAL_RANDOM))
 
 
@@ -156,6 +198,7 @@ def generate_terrain(
     hardcore: bool = False,
     roughness: float = 1.0,
     obstacle_rate: float = 1.0,
+    obstacle_weights: dict[str, float] | None = None,
 ) -> Terrain:
     """Draw a course from ``np_random`` exactly as Box2D does, then Box2D's cloud draws.
 
@@ -166,7 +209,16 @@ def generate_terrain(
     (a stump, stairs or a pit): 1.0 is Box2D's course, where every one does, 0.0 a course of
     grass stretches. Below 1 each stretch's end draws one more uniform, so such a course is
     not Box2D's course of that seed with obstacles left out.
+
+    ``obstacle_weights`` (hardcore courses) multiplies the chance of each obstacle kind of
+    ``OBSTACLE_KINDS`` (a kind not named keeps 1): Box2D draws a stump, stairs or a pit, each a
+    third, and then a stump's size and the stairs' direction, each a half, so 2 for
+    ``"high stump"`` makes high stumps 2/7 of the obstacles rather than 1/6. None is Box2D's
+    draw; with weights the kind and its variant come from one draw of their own
+    (``_draw_obstacle``), so such a course is not Box2D's either.
     """
+    chances = None if obstacle_weights is None else obstacle_chances(obstacle_weights)
+    variant = 0  # a weighted draw's stump size or stair direction, for the next oneshot
     state = GRASS
     velocity = 0.0
     y = TERRAIN_HEIGHT
@@ -204,10 +256,15 @@ def generate_terrain(
             if counter > 1:
                 y -= 4 * TERRAIN_STEP
         elif state == STUMP and oneshot:
-            counter = np_random.integers(1, 3)
+            counter = np_random.integers(1, 3) if chances is None else variant
             boxes.append((x, y, x + counter * TERRAIN_STEP, y + counter * TERRAIN_STEP))
         elif state == STAIRS and oneshot:
-            stair_height = +1 if np_random.random() > 0.5 else -1
+            if chances is not None:  # drawn with the kind
+                stair_height = variant
+            elif np_random.random() > 0.5:
+                stair_height = +1
+            else:
+                stair_height = -1
             stair_width = np_random.integers(4, 5)
             stair_steps = np_random.integers(3, 5)
             original_y = y
@@ -236,7 +293,10 @@ def generate_terrain(
                 and hardcore
                 and (obstacle_rate >= 1.0 or np_random.random() < obstacle_rate)
             ):
-                state = np_random.integers(1, _N_STATES)
+                if chances is None:
+                    state = np_random.integers(1, _N_STATES)
+                else:
+                    state, variant = _draw_obstacle(np_random, chances)
                 oneshot = True
             else:
                 state = GRASS

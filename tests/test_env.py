@@ -384,6 +384,29 @@ def test_same_seed_same_course_as_box2d(hardcore, obstacle_rate):
         assert rng.bit_generator.state == box2d.np_random.bit_generator.state
 
 
+def test_obstacle_weights_make_a_kind_more_or_less_likely():
+    from bipedal_mj.terrain import obstacles
+
+    def kinds(weights, seeds=range(60)):
+        draws = [np.random.default_rng(seed) for seed in seeds]
+        courses = [generate_terrain(rng, True, 1.0, 1.0, weights) for rng in draws]
+        drawn = [o.kind for course in courses for o in obstacles(course)]
+        return {kind: drawn.count(kind) / len(drawn) for kind in set(drawn)}
+
+    only = {"low stump": 0, "pit": 0, "stairs up": 0, "stairs down": 0}
+    assert kinds(only) == {"high stump": 1.0}  # the rest weighed 0
+    more = kinds({"high stump": 4})  # 4/6 of 6/9: 4/9 of the obstacles, from Box2D's 1/6
+    assert 0.38 < more["high stump"] < 0.5 and 0.18 < more["pit"] < 0.27
+    env = gym.make("PlanarBipedHardcore-v1", obstacle_weights=only)
+    env.reset(seed=4)
+    assert {o.kind for o in obstacles(env.unwrapped.terrain)} == {"high stump"}
+    for _ in range(20):
+        obs, *_ = env.step(env.action_space.sample())
+    assert np.isfinite(obs).all()
+    with pytest.raises(ValueError, match="hardcore courses' knob"):
+        gym.make("PlanarBiped-v1", obstacle_weights={"pit": 2})
+
+
 def test_obstacle_rate_thins_the_hardcore_courses_obstacles_and_one_is_box2ds():
     def course(seed: int, rate: float) -> Terrain:
         return generate_terrain(gym.utils.seeding.np_random(seed)[0], True, obstacle_rate=rate)
