@@ -28,6 +28,7 @@ from agents.networks import Actor
 from agents.normalizer import IdentityNormalizer, RunningNormalizer
 from agents.obstacles import CourseTally, final_x, format_obstacles, obstacle_table
 from agents.vecenv import check_env_id, check_spaces, fell, make_vector_env
+from bipedal_mj.vector import PlanarBipedVectorEnv
 
 SOLVED_SCORE = 300.0
 SOLVED_WINDOW = 100
@@ -229,7 +230,8 @@ def run_episodes(
         check_spaces(envs)
         obs, _ = envs.reset()
         reset()
-        hardcore = getattr(getattr(envs, "options", None), "hardcore", False)  # the native env
+        # The native env tells each row's course; Box2D's, in a SyncVectorEnv, does not.
+        hardcore = isinstance(envs, PlanarBipedVectorEnv) and envs.options.hardcore
         tally = CourseTally(envs.terrains, episodes) if hardcore else None
         returns = np.full(episodes, np.nan)
         lengths = np.zeros(episodes, np.int64)
