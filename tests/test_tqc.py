@@ -156,14 +156,14 @@ def test_updates_rows_and_validations_do_not_move_the_run(tiny_run, tmp_path, mo
 
 
 def warm(**changes):
-    """A tiny run that starts from the shipped hardcore walker (256-128, standardized)."""
-    return tiny(init_from="ppo-hardcore", actor_hidden=(256, 128), **changes)
+    """A tiny run that starts from the shipped walker ppo (256-128, standardized)."""
+    return tiny(init_from="ppo", actor_hidden=(256, 128), **changes)
 
 
 @pytest.mark.parametrize("obs_history", [1, 2])
 def test_a_warm_started_actor_plays_as_the_walker_it_started_from(tmp_path, obs_history):
     run = TQCRun.start(warm(obs_history=obs_history), tmp_path / "run", log=lambda _: None)
-    walker, _ = load_policy("ppo-hardcore")
+    walker, _ = load_policy("ppo")
     env = gym.make(ENV)
     obs, _ = env.reset(seed=3)
     frames = [obs] * obs_history  # a new episode's stack holds its first observation k times
@@ -215,7 +215,7 @@ def mean_distance(actor, walker, states):
 
 @pytest.fixture(scope="module")
 def anchored_pair(tmp_path_factory):
-    """Two runs from ppo-hardcore, 300 steps (100 gradient steps, the first 50 frozen), with and
+    """Two runs from ppo, 300 steps (100 gradient steps, the first 50 frozen), with and
     without the anchor (a strong one: the tiny run's |Q| is near 0.3):
     each run's final actor, the walker it started from, and the buffer's states."""
     out = {}
@@ -280,7 +280,7 @@ def test_the_anchor_weight_falls_after_the_frozen_steps(tmp_path):
 
 def test_a_walker_that_does_not_fit_is_refused_as_a_start(tmp_path):
     with pytest.raises(CheckpointError, match="does not fit this run's .--actor-hidden 32 32"):
-        TQCRun.start(tiny(init_from="ppo-hardcore"), tmp_path / "run", log=lambda _: None)
+        TQCRun.start(tiny(init_from="ppo"), tmp_path / "run", log=lambda _: None)
 
 
 def test_a_tqc_walker_refuses_stochastic_play_and_ppo_starts(tiny_run, tmp_path):
@@ -430,11 +430,11 @@ def test_a_run_whose_state_is_spoiled_is_refused_by_name(tiny_run, tmp_path, spo
         ({"actor_frozen_steps": True}, "actor_frozen_steps"),
         ({"ent_coef_init": 0.0}, "ent_coef_init"),
         ({"anchor_coef": 0.4}, "give --init-from"),
-        ({"anchor_coef": -0.1, "init_from": "ppo-hardcore"}, "anchor_coef"),
+        ({"anchor_coef": -0.1, "init_from": "ppo"}, "anchor_coef"),
         ({"anchor_steps": -1}, "anchor_steps"),
-        ({"anchor_steps": 100, "init_from": "ppo-hardcore"}, "give it too"),
+        ({"anchor_steps": 100, "init_from": "ppo"}, "give it too"),
         ({"algo": "ppo", "anchor_steps": 100}, "TQC's; ppo takes"),
-        ({"algo": "ppo", "anchor_coef": 0.4, "init_from": "ppo-hardcore"}, "TQC's; ppo takes"),
+        ({"algo": "ppo", "anchor_coef": 0.4, "init_from": "ppo"}, "TQC's; ppo takes"),
         ({"algo": "ppo", "actor_frozen_steps": 10}, "TQC's; ppo takes"),
         ({"ent_coef": 0.01}, "drop --ent-coef"),
         ({"target_kl": 0.03}, "drop --target-kl"),
