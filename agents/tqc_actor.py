@@ -9,6 +9,7 @@ TQC actor (``warm_start``, ``Config.init_from``).
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -32,12 +33,17 @@ def sb3_key(key: str, hidden_layers: int) -> str:
     return f"mu.{name}" if int(index) == 2 * hidden_layers else f"latent_pi.{index}.{name}"
 
 
+def blank_actor(input_dim: int, act_dim: int, hidden: Sequence[int]) -> Actor:
+    """An ``Actor`` whose weights are about to be replaced: its initialization draws from a
+    fork of torch's generator, so a run's draws stay as they were."""
+    with torch.random.fork_rng(devices=[]):
+        return Actor(input_dim, act_dim, hidden)
+
+
 def agents_actor(model: TQC, cfg: Config, input_dim: int, act_dim: int) -> Actor:
     """The TQC actor's mean as an ``agents.networks.Actor`` (the same layers and tanh; its
     log sigma, which TQC computes from the state, is left at 0 and not used)."""
-    # Its initial weights, replaced below, must not draw from the run's generator.
-    with torch.random.fork_rng(devices=[]):
-        actor = Actor(input_dim, act_dim, cfg.actor_hidden)
+    actor = blank_actor(input_dim, act_dim, cfg.actor_hidden)
     theirs, hidden = model.actor.state_dict(), len(cfg.actor_hidden)
     ours = {k: theirs[sb3_key(k, hidden)] for k in actor.state_dict() if k.startswith("net.")}
     actor.load_state_dict({**ours, "log_std": torch.zeros(act_dim)})

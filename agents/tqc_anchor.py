@@ -31,6 +31,7 @@ import torch
 
 from agents.errors import CheckpointError
 from agents.networks import Actor
+from agents.tqc_actor import blank_actor
 
 if TYPE_CHECKING:
     from sb3_contrib import TQC
@@ -97,8 +98,7 @@ class Anchor:
 
 def restored_walker(state: Any, input_dim: int, act_dim: int, hidden: tuple[int, ...]) -> Actor:
     """The anchor's walker from a checkpoint's ``anchor``; CheckpointError if it does not fit."""
-    with torch.random.fork_rng(devices=[]):  # its initial weights, replaced, draw from none
-        walker = Actor(input_dim, act_dim, hidden)
+    walker = blank_actor(input_dim, act_dim, hidden)
     try:
         walker.load_state_dict(state)
     except Exception as err:  # noqa: BLE001 (not a dict, wrong keys or shapes)
