@@ -34,6 +34,10 @@ REQUIRED_KEYS = (
     "normalizer",
     "counters",
 )
+# What a TQC walker keeps beside its Actor (agents.tqc_actor.tqc_parts), so that another run
+# starts from its policy as it stood: its log-sigma head and its log entropy coefficient.
+TQC_LOG_STD = "tqc_log_std"
+TQC_LOG_ALPHA = "tqc_log_ent_coef"
 
 
 # Trained policies that ship with the package, loaded by name (``evaluate ppo-seed``).
@@ -69,6 +73,7 @@ def export_policy(src: str | os.PathLike, dst: str | os.PathLike) -> Path:
     payload = load_checkpoint(src)
     slim = {key: payload[key] for key in REQUIRED_KEYS}
     slim["recent_returns"] = payload.get("recent_returns", [])
+    slim.update({key: payload[key] for key in (TQC_LOG_STD, TQC_LOG_ALPHA) if key in payload})
     return save_checkpoint(dst, slim)
 
 
@@ -287,6 +292,28 @@ def _networks_problem(payload: dict[str, Any], cfg: Config) -> str | None:
     return None
 
 
+def _tqc_parts_problem(payload: dict[str, Any], cfg: Config) -> str | None:
+    """A TQC walker's log-sigma head and log entropy coefficient, where it has them (one
+    saved before they were kept has neither)."""
+    if TQC_LOG_STD not in payload and TQC_LOG_ALPHA not in payload:
+        return None
+    act_dim = payload["architecture"]["act_dim"]
+    head = payload.get(TQC_LOG_STD)
+    want = {"weight": (act_dim, cfg.actor_hidden[-1]), "bias": (act_dim,)}
+    if not (
+        cfg.algo == "tqc"
+        and _is_str_dict(head)
+        and head.keys() == want.keys()
+        and all(_finite_floats(head[k], shape) for k, shape in want.items())
+        and _finite_floats(payload.get(TQC_LOG_ALPHA), (1,))
+    ):
+        return (
+            f"{TQC_LOG_STD} and {TQC_LOG_ALPHA} are not a tqc walker's log-sigma head "
+            f"({act_dim} x {cfg.actor_hidden[-1]} and {act_dim}) and log entropy coefficient (1)"
+        )
+    return None
+
+
 def _normalizer_problem(state: Any, dims: list[int]) -> str | None:
     """What is wrong with a RunningNormalizer's state of shape ``dims``, or None."""
     if not _is_str_dict(state) or any(
@@ -329,6 +356,9 @@ def _optional_problem(payload: dict[str, Any], cfg: Config) -> str | None:
     returns = payload.get("recent_returns", [])
     if not isinstance(returns, list) or not all(_is_number(r) for r in returns):
         return "recent_returns is not a list of numbers"
+    problem = _tqc_parts_problem(payload, cfg)
+    if problem is not None:
+        return problem
     icm = payload.get("icm")
     if icm is not None and cfg.algo != "ppo-icm":
         problem = _tensors_problem("icm", icm)  # not checked against a module above

@@ -100,9 +100,11 @@ class Config:
     it (``log_std_init`` is not used); optimizers, curiosity and counters start fresh; the
     networks' widths must match, and their ``obs_history`` too unless the checkpoint's is 1 (a
     walker without memory starts one with it, reading the newest observation alone at first).
-    A TQC run takes the actor alone (its critics are of state and action: fresh ones), with
-    the observation statistics folded into its first layer and its sigma as the noise's
-    (``agents.tqc_actor.warm_start``; see ``actor_frozen_steps``). None = fresh networks."""
+    A TQC run from a PPO walker takes the actor alone (its critics are of state and action:
+    fresh ones), with the observation statistics folded into its first layer and its sigma as
+    the noise's; from a TQC walker, its actor, quantile critics, log-sigma head and entropy
+    coefficient, with a fresh replay buffer (``agents.tqc_actor.warm_start``; see
+    ``actor_frozen_steps``). None = fresh networks."""
 
     # --- PPO (the study's table) -----------------------------------------------------------
     batch_size: int = 1024

@@ -53,7 +53,7 @@ from agents.networks import Actor
 from agents.normalizer import IdentityNormalizer
 from agents.rollout import Episode
 from agents.run_log import UPDATE_FIELDS, RunLog
-from agents.tqc_actor import agents_actor, warm_start
+from agents.tqc_actor import agents_actor, tqc_parts, warm_start
 from agents.tqc_anchor import Anchor, restored_walker
 from agents.train import (
     global_rng_state,
@@ -434,6 +434,7 @@ class TQCRun:
             "architecture": self.architecture,
             "actor": self.walker_actor().state_dict(),
             "critic": {k: v.clone() for k, v in self.model.critic.state_dict().items()},
+            **tqc_parts(self.model),
             "normalizer": IdentityNormalizer((self.obs_dim,)).state_dict(),
             "counters": {
                 "global_step": self.view.global_step,

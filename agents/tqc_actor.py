@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import torch
 
+from agents.checkpoint import TQC_LOG_ALPHA, TQC_LOG_STD, load_module_state
 from agents.config import Config
 from agents.errors import CheckpointError
 from agents.history import FIRST_LAYER, widen_to_history
@@ -56,8 +57,9 @@ def warm_start(model: TQC, walker: dict[str, Any], cfg: Config) -> None:
     where the walker clipped beyond ``obs_clip`` standard deviations), and its log sigma as
     the bias of TQC's log-sigma head, whose weights start at 0 (the walker's noise, put
     before the squash). A walker without memory starts one with memory as in a PPO run
-    (``agents.history.widen_to_history``). The critics stay fresh; CheckpointError if the
-    actor does not fit."""
+    (``agents.history.widen_to_history``). A PPO walker's critic is of states alone, so the
+    critics stay fresh; a TQC walker's quantile critics come with it (``take_tqc_parts``).
+    CheckpointError if the actor does not fit."""
     arch = walker["architecture"]
     theirs_k = arch.get("obs_history", 1)
     fits = (
@@ -90,3 +92,38 @@ def warm_start(model: TQC, walker: dict[str, Any], cfg: Config) -> None:
     ours["log_std.weight"] = torch.zeros_like(ours["log_std.weight"])
     ours["log_std.bias"] = state["log_std"].clone()
     model.actor.load_state_dict(ours)
+    if walker["algo"] == "tqc":
+        take_tqc_parts(model, walker, cfg)
+
+
+def tqc_parts(model: TQC) -> dict[str, Any]:
+    """What a TQC walker keeps beside its ``Actor`` to start another run as it stood: its
+    state-dependent log-sigma head and its entropy coefficient (checkpoint keys)."""
+    return {
+        TQC_LOG_STD: {k: v.clone() for k, v in model.actor.log_std.state_dict().items()},
+        TQC_LOG_ALPHA: model.log_ent_coef.detach().clone(),
+    }
+
+
+def take_tqc_parts(model: TQC, walker: dict[str, Any], cfg: Config) -> None:
+    """A TQC walker's critics (as critics and their targets), log-sigma head and entropy
+    coefficient, on top of its actor's layers (``warm_start``): the run goes on from the
+    walker's policy and values on courses of its own, with a fresh replay buffer. A walker
+    saved before these were kept (``tqc_parts``) starts with sigma 1 and ``ent_coef_init``.
+    CheckpointError where its memory or critics differ from the run's."""
+    theirs = walker["architecture"]
+    if theirs.get("obs_history", 1) != cfg.obs_history or list(theirs["critic_hidden"]) != list(
+        cfg.critic_hidden
+    ):
+        raise CheckpointError(
+            f"init_from: a tqc walker's critics ({theirs.get('obs_history', 1)} observations, "
+            f"layers {list(theirs['critic_hidden'])}) start a run of the same only "
+            f"(--obs-history {cfg.obs_history}, --critic-hidden "
+            f"{' '.join(map(str, cfg.critic_hidden))})"
+        )
+    load_module_state(model.critic, walker["critic"], "critic")
+    model.critic_target.load_state_dict(model.critic.state_dict())
+    if TQC_LOG_STD in walker:
+        load_module_state(model.actor.log_std, walker[TQC_LOG_STD], TQC_LOG_STD)
+        with torch.no_grad():
+            model.log_ent_coef.copy_(walker[TQC_LOG_ALPHA])

@@ -208,6 +208,78 @@ def test_a_frozen_actor_stays_the_walker_while_the_critics_learn(tmp_path, monke
     assert any(not torch.equal(moved[k], v) for k, v in actor.items()) and moved_alpha != alpha
 
 
+def test_a_tqc_walker_starts_a_run_with_its_policy_and_critics(tiny_run, tmp_path):
+    """A run's next stage on courses of its own: the walker's actor with its log-sigma head,
+    its quantile critics (as the targets too) and its entropy coefficient; a new buffer."""
+    walker = tiny_run / CHECKPOINT_NAME  # the state at 300 steps, whose model.zip is at hand
+    cfg = tiny(init_from=str(walker), env_kwargs={"terrain_roughness": 0.5})
+    run = TQCRun.start(cfg, tmp_path / "run", log=lambda _: None)
+    try:
+        old, new = load_model(tiny_run), run.model
+        for part in ("actor", "critic"):
+            for key, value in getattr(old, part).state_dict().items():
+                assert torch.equal(getattr(new, part).state_dict()[key], value), (part, key)
+        for key, value in old.critic.state_dict().items():
+            assert torch.equal(new.critic_target.state_dict()[key], value)
+        assert new.log_ent_coef.item() == old.log_ent_coef.item()
+        assert new.replay_buffer.pos == 0 and not new.replay_buffer.full
+    finally:
+        run.close()
+
+
+def test_a_tqc_walker_keeps_its_parts_when_shipped(tiny_run, tmp_path):
+    from agents.checkpoint import TQC_LOG_ALPHA, TQC_LOG_STD, export_policy
+
+    shipped = load_checkpoint(export_policy(tiny_run / BEST_NAME, tmp_path / "walker.pt"))
+    best = load_checkpoint(tiny_run / BEST_NAME)
+    assert torch.equal(shipped[TQC_LOG_ALPHA], best[TQC_LOG_ALPHA])
+    assert all(torch.equal(v, best[TQC_LOG_STD][k]) for k, v in shipped[TQC_LOG_STD].items())
+    # One saved before the parts were kept starts with sigma 1 and ent_coef_init.
+    del shipped[TQC_LOG_STD], shipped[TQC_LOG_ALPHA]
+    torch.save(shipped, tmp_path / "older.pt")
+    cfg = tiny(init_from=str(tmp_path / "older.pt"), ent_coef_init=0.05)
+    run = TQCRun.start(cfg, tmp_path / "run", log=lambda _: None)
+    try:
+        head = run.model.actor.log_std.state_dict()
+        assert not head["weight"].any() and not head["bias"].any()
+        assert run.model.log_ent_coef.item() == pytest.approx(math.log(0.05))
+    finally:
+        run.close()
+
+
+def test_a_tqc_walker_starts_no_run_of_other_critics(tiny_run, tmp_path):
+    def start(cfg):
+        with pytest.raises(CheckpointError) as refused:
+            TQCRun.start(cfg, tmp_path / "run", log=lambda _: None)
+        return str(refused.value)
+
+    assert "--critic-hidden 16 16" in start(tiny(init_from=str(tiny_run), critic_hidden=(16, 16)))
+    assert "--obs-history 1" in start(tiny(init_from=str(tiny_run), obs_history=1))
+    # The actor of a walker without memory widens to a stack; its critics would not.
+    flat = tmp_path / "flat"
+    flat_cfg = tiny(obs_history=1, total_steps=150, validate_every=0)
+    train(flat_cfg, flat, progress=False, log=lambda _: None)
+    message = start(tiny(init_from=str(flat), obs_history=2))
+    assert "critics (1 observations" in message and "same only (--obs-history 2" in message
+
+
+@pytest.mark.parametrize(
+    "spoil",
+    [
+        {"tqc_log_std": {"weight": torch.zeros(4, 32)}},
+        {"tqc_log_std": {"weight": torch.zeros(3, 32), "bias": torch.zeros(3)}},
+        {"tqc_log_ent_coef": torch.tensor([float("nan")])},
+        {"tqc_log_ent_coef": "0.1"},
+    ],
+)
+def test_a_tqc_walker_with_a_spoiled_head_is_refused(tiny_run, tmp_path, spoil):
+    payload = torch.load(tiny_run / BEST_NAME, weights_only=True)
+    payload.update(spoil)
+    torch.save(payload, tmp_path / "spoiled.pt")
+    with pytest.raises(CheckpointError, match="not a tqc walker's log-sigma head .4 x 32"):
+        load_checkpoint(tmp_path / "spoiled.pt")
+
+
 def mean_distance(actor, walker, states):
     with torch.no_grad():
         return float((actor(states) - walker(states)).square().mean())
