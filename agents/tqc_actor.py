@@ -3,8 +3,9 @@
 sb3-contrib's TQC actor is ``latent_pi`` (Linear and ReLU per hidden layer), ``mu`` (a Linear)
 and a ``log_std`` head, acting tanh(mu(latent)) when deterministic; ``agents.networks.Actor``
 is the same Linear and ReLU layers in one ``net`` with a tanh, and a log sigma of its own. So a
-TQC walker is saved as an ``Actor`` (``agents_actor``), and a walker of this project starts a
-TQC actor (``warm_start``, ``Config.init_from``).
+TQC walker is saved as an ``Actor`` (``agents_actor``) with what else its policy needs
+(``tqc_parts``), and a walker of this project starts a TQC actor, a TQC walker the whole
+policy and critics (``warm_start``, ``Config.init_from``).
 """
 
 from __future__ import annotations
