@@ -12,7 +12,14 @@ import torch
 pytest.importorskip("sb3_contrib", reason='needs sb3-contrib (pip install -e ".[zoo]")')
 
 from agents import tqc  # noqa: E402
-from agents.checkpoint import BEST_NAME, CHECKPOINT_NAME, load_checkpoint  # noqa: E402
+from agents.checkpoint import (  # noqa: E402
+    BEST_NAME,
+    CHECKPOINT_NAME,
+    TQC_LOG_ALPHA,
+    TQC_LOG_STD,
+    export_policy,
+    load_checkpoint,
+)
 from agents.config import SPLIT_SEEDS, get_preset  # noqa: E402
 from agents.errors import CheckpointError, UsageError  # noqa: E402
 from agents.evaluate import evaluate, load_policy  # noqa: E402
@@ -228,8 +235,6 @@ def test_a_tqc_walker_starts_a_run_with_its_policy_and_critics(tiny_run, tmp_pat
 
 
 def test_a_tqc_walker_keeps_its_parts_when_shipped(tiny_run, tmp_path):
-    from agents.checkpoint import TQC_LOG_ALPHA, TQC_LOG_STD, export_policy
-
     shipped = load_checkpoint(export_policy(tiny_run / BEST_NAME, tmp_path / "walker.pt"))
     best = load_checkpoint(tiny_run / BEST_NAME)
     assert torch.equal(shipped[TQC_LOG_ALPHA], best[TQC_LOG_ALPHA])
