@@ -400,6 +400,8 @@ def _optional_problem(payload: dict[str, Any], cfg: Config) -> str | None:
             and _finite_floats(view.get("frames"), frames)
             and _finite_floats(view.get("returns"), (n,))
             and isinstance(view.get("lengths"), torch.Tensor)
+            and view["lengths"].layout == torch.strided  # numpy takes it
+            and view["lengths"].dtype in (torch.int32, torch.int64)
             and tuple(view["lengths"].shape) == (n,)
             and all(_is_int(view.get(c)) and view[c] >= 0 for c in ("global_step", "episodes"))
         ):

@@ -1,4 +1,4 @@
-"""Command line: ``python -m agents train|evaluate|record|plot|demo|sweep``.
+"""Command line: ``python -m agents train|evaluate|record|plot|demo|sweep|export``.
 
 User errors (bad arguments, unknown env or preset, missing or mismatched checkpoint) print
 one ``error: ...`` line and exit non-zero; they never show a traceback.
@@ -26,7 +26,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="python -m agents", description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest="command", required=True)
 
-    t = sub.add_parser("train", help="train a PPO / PPO+ICM agent")
+    t = sub.add_parser("train", help="train a PPO, PPO+ICM or TQC agent")
     t.add_argument("--preset", default=None, help=f"one of {', '.join(PRESETS)} (default study)")
     add_config_flags(t)
     t.add_argument("--out", default=None, help="run directory (default runs/ALGO_ENV_seedS)")
@@ -36,7 +36,9 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="RUN",
         help="continue the run in this directory from its last checkpoint",
     )
-    t.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    t.add_argument(
+        "--no-progress", action="store_true", help="hide the progress bar (a TQC run shows none)"
+    )
 
     e = sub.add_parser("evaluate", help="the study's test table for a checkpoint")
     e.add_argument("checkpoint", help="checkpoint file or run directory")

@@ -85,8 +85,9 @@ class Config:
     other cores to other runs on the box. The run's first line says what it picked. Results
     do not depend on it (the batch is bit-identical at any thread count)."""
     checkpoint_every: float = 60.0
-    """Seconds of training between periodic checkpoints (taken at the next update boundary);
-    a checkpoint is also written at the end.  0 = after every update."""
+    """Seconds of training between periodic checkpoints (taken at the next update boundary:
+    a PPO update, a TQC env step); a checkpoint is also written at the end and after each
+    best validation.  0 = at every boundary (for TQC each save writes its replay buffer)."""
     validate_every: int = 0
     """Env steps between validations: the deterministic walker plays ``validate_episodes``
     validation episodes (seed 2000) and the best one so far is kept as the run's walker,

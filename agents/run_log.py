@@ -72,19 +72,20 @@ def _open_csv(path: Path, fields: list[str]) -> tuple[Any, csv.DictWriter]:
 
 
 class RunLog:
-    """Appends to a run folder's logs. On resume, ``episodes`` and ``updates`` are the
-    checkpoint's counts and ``step`` its global step: what was logged after it is dropped,
-    as the resumed run logs it again."""
+    """Appends to a run folder's logs. On resume, ``resumed_at`` is the checkpoint's episode
+    count and global step: what was logged after them is dropped, as the resumed run logs it
+    again. Rows go by the global step, which every row has and only ever grows (a TQC run's
+    gradient steps stay 0 until ``learning_starts``)."""
 
-    def __init__(self, run_dir: Path, resumed_at: tuple[int, int, int] | None = None) -> None:
+    def __init__(self, run_dir: Path, resumed_at: tuple[int, int] | None = None) -> None:
         from torch.utils.tensorboard import SummaryWriter  # slow import, only when training
 
         purge_step = None
         if resumed_at is not None:
-            episodes, updates, purge_step = resumed_at
+            episodes, purge_step = resumed_at
             _truncate_csv(run_dir / "episodes.csv", "episode", episodes)
-            _truncate_csv(run_dir / "updates.csv", "update", updates)
-            _truncate_csv(run_dir / VALIDATION_CSV, "update", updates)
+            _truncate_csv(run_dir / "updates.csv", "global_step", purge_step)
+            _truncate_csv(run_dir / VALIDATION_CSV, "global_step", purge_step)
         self._writer = SummaryWriter(str(run_dir), purge_step=purge_step)
         self._ep_file, self._ep_csv = _open_csv(run_dir / "episodes.csv", EPISODE_FIELDS)
         self._up_file, self._up_csv = _open_csv(run_dir / "updates.csv", UPDATE_FIELDS)

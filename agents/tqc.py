@@ -38,6 +38,11 @@ import gymnasium as gym
 import numpy as np
 import torch
 
+# The zoo extra: agents.train imports this module only for a TQC run, and says how to get it.
+from sb3_contrib import TQC
+from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.vec_env import VecEnvWrapper
+
 from agents.agent import architecture
 from agents.checkpoint import (
     BEST_NAME,
@@ -56,6 +61,7 @@ from agents.run_log import UPDATE_FIELDS, RunLog
 from agents.tqc_actor import agents_actor, tqc_parts, warm_start
 from agents.tqc_anchor import Anchor, restored_walker
 from agents.train import (
+    RECENT_EPISODES,
     global_rng_state,
     new_run_dir,
     prepare_run,
@@ -73,22 +79,11 @@ from agents.vecenv import (
     restart_env_episodes,
     set_env_state,
 )
-
-try:
-    from sb3_contrib import TQC
-    from stable_baselines3.common.callbacks import BaseCallback
-    from stable_baselines3.common.vec_env import VecEnvWrapper
-
-    from bipedal_mj.sb3 import PlanarBipedVecEnv
-except ImportError as err:  # an extra: say how to get it
-    raise ImportError(
-        'algo tqc needs sb3-contrib: pip install -e ".[zoo]" (or pip install sb3-contrib)'
-    ) from err
+from bipedal_mj.sb3 import PlanarBipedVecEnv
 
 # A saved model and replay buffer: STATE_PREFIX + env steps + "-" + gradient steps.
 STATE_PREFIX = "tqc-state-"
 MODEL_FILE, BUFFER_FILE = "model.zip", "replay_buffer.pkl"
-RECENT_EPISODES = 100  # the window of ``recent_returns``, as a PPO run's
 LOG_EVERY = 10_000  # env steps between updates.csv rows
 PROBE_STATES = 1024  # replay-buffer states an updates.csv row measures the policy and critics on
 
@@ -216,10 +211,14 @@ class TQCRun:
         self.cfg, self.run_dir, self._say = cfg.validate(), run_dir, log
         env_threads = prepare_run(cfg, run_dir, log)
         self.envs = make_vector_env(cfg.env_id, cfg.num_envs, cfg.seed, env_threads, cfg.env_kwargs)
-        self.obs_dim, self.act_dim = check_spaces(self.envs)
-        self.architecture = architecture(cfg, self.obs_dim, self.act_dim)
-        self.view = LearnerView(PlanarBipedVecEnv(self.envs), cfg.obs_history, cfg.fall_reward)
-        self.validation = Validation(cfg) if cfg.validate_every else None
+        try:
+            self.obs_dim, self.act_dim = check_spaces(self.envs)
+            self.architecture = architecture(cfg, self.obs_dim, self.act_dim)
+            self.view = LearnerView(PlanarBipedVecEnv(self.envs), cfg.obs_history, cfg.fall_reward)
+            self.validation = Validation(cfg) if cfg.validate_every else None
+        except Exception:
+            self.envs.close()
+            raise
         self.recent: deque[float] = deque(maxlen=RECENT_EPISODES)
         self.model: TQC | None = None
         self.anchor: Anchor | None = None
@@ -303,11 +302,7 @@ class TQCRun:
             run.recent.extend(payload.get("recent_returns", []))
             if run.validation is not None and "validation" in payload:
                 run.validation.load_state_dict(payload["validation"])
-            counters = payload["counters"]
-            run._log = RunLog(
-                run_dir,
-                resumed_at=(counters["episodes"], counters["updates"], counters["global_step"]),
-            )
+            run._log = RunLog(run_dir, resumed_at=(run.view.episodes, run.view.global_step))
             run._start_step = run.view.global_step
             run._saved_at = (run.view.global_step, run.model._n_updates)  # noqa: SLF001
             run._next_log = (run.view.global_step // LOG_EVERY + 1) * LOG_EVERY
@@ -420,6 +415,9 @@ class TQCRun:
         self._say(f"{row['global_step']} steps: validation {row['average']:.1f}{best}")
         if row["best"]:
             save_checkpoint(self.run_dir / BEST_NAME, self.walker())
+            # And the run's state with it, as a PPO run's: a resume never starts before a
+            # best.pt on disk, from where it could train another way (and log another row).
+            self.save()
 
     # -- files ---------------------------------------------------------------------------------
 
@@ -518,11 +516,16 @@ def _fsync(path: Path) -> None:
 
 
 def _state_dir(run_dir: Path, payload: dict[str, Any]) -> Path:
-    """The state folder ``checkpoint.pt`` names; CheckpointError unless it is there whole."""
+    """The state folder ``checkpoint.pt`` names; CheckpointError unless it is there whole and
+    the checkpoint holds the rest of a run's state (``load_checkpoint`` checked the kinds of
+    what is there, not that a walker's file has them)."""
     name = payload.get("tqc_state")
     where = run_dir / CHECKPOINT_NAME
     if not (isinstance(name, str) and name.startswith(STATE_PREFIX) and Path(name).name == name):
         raise CheckpointError(f"{where} names no TQC state folder (tqc_state is {name!r})")
+    missing = [key for key in ("view", "env_state") if key not in payload]
+    if missing:
+        raise CheckpointError(f"{where} holds no {' and no '.join(missing)}: not a run's state")
     state_dir = run_dir / name
     for file in (MODEL_FILE, BUFFER_FILE):
         if not (state_dir / file).is_file():

@@ -404,7 +404,7 @@ class Run:
     # -- the rest ------------------------------------------------------------------------------
 
     def _open_log(self, resumed: bool) -> None:
-        at = (self.collector.episodes, self.updates, self.global_step) if resumed else None
+        at = (self.collector.episodes, self.global_step) if resumed else None
         self._log = RunLog(self.run_dir, resumed_at=at)
         self._clock = self._last_save = time.monotonic()
 
@@ -510,8 +510,14 @@ def _train_tqc(cfg: Config, run_dir: str | Path, **kwargs: Any) -> dict[str, Any
     updates to a sweep: SB3's loop has none of PPO's."""
     if kwargs.pop("on_update") is not None:
         raise UsageError("algo tqc cannot report to a sweep (on_update): it has no PPO updates")
-    from agents.tqc import train_tqc
-
+    try:
+        from agents.tqc import train_tqc
+    except ModuleNotFoundError as err:  # an extra: say how to get it (only for its own modules)
+        if err.name not in ("sb3_contrib", "stable_baselines3"):
+            raise
+        raise UsageError(
+            'algo tqc needs sb3-contrib: pip install -e ".[zoo]" (or pip install sb3-contrib)'
+        ) from None
     return train_tqc(cfg, run_dir, **kwargs)
 
 

@@ -3,6 +3,7 @@ format, and a run that is killed and goes on."""
 
 import math
 import shutil
+import sys
 
 import gymnasium as gym
 import numpy as np
@@ -390,15 +391,17 @@ def whole_runs(tmp_path_factory):
     return whole
 
 
-def validated_at(run_dir):
+def validated_at(run_dir, best_only=False):
     path = run_dir / "validation.csv"
-    return list(read_columns(path)["global_step"]) if path.exists() else []
+    rows = read_columns(path) if path.exists() else {"global_step": [], "best": []}
+    return [s for s, b in zip(rows["global_step"], rows["best"], strict=True) if b or not best_only]
 
 
-# Saved during the uniform actions before learning_starts (100), and after them.
+# Saved during the uniform actions before learning_starts (100), and after them; and saved
+# only by a best validation (the first, at 150, always is).
 @pytest.mark.parametrize(
     ("kind", "saved_at", "killed_at"),
-    [("fresh", 60, 80), ("fresh", 200, 310), ("anchored", 200, 310)],
+    [("fresh", 60, 80), ("fresh", 200, 310), ("anchored", 200, 310), ("fresh", None, 160)],
 )
 def test_a_killed_run_goes_on_as_if_never_stopped(
     whole_runs, tmp_path, monkeypatch, kind, saved_at, killed_at
@@ -417,8 +420,10 @@ def test_a_killed_run_goes_on_as_if_never_stopped(
     with pytest.raises(KeyboardInterrupt):
         train(KILLED[kind](), run_dir, progress=False, log=lambda _: None)
     monkeypatch.undo()
-    assert load_checkpoint(run_dir / CHECKPOINT_NAME)["counters"]["global_step"] == saved_at
     assert validated_at(run_dir) == [s for s in (150, 300) if s <= killed_at]
+    # A best validation saves the run with its best.pt: a resume never starts before it.
+    last_saved = max([saved_at or 0, *validated_at(run_dir, best_only=True)])
+    assert load_checkpoint(run_dir / CHECKPOINT_NAME)["counters"]["global_step"] == last_saved
     (run_dir / f".{STATE_PREFIX}000000000999.partial").mkdir()  # a save that was killed
     summary = resume(run_dir, progress=False, log=lambda _: None)
     assert summary["global_step"] == 400
@@ -464,8 +469,10 @@ def test_a_finished_run_extended_by_steps_goes_on(tiny_run, tmp_path):
 
 
 @pytest.mark.parametrize(
-    "spoil", ["missing", "garbage", "no buffer", "bad name", "view", "rng", "action rng"]
-)
+    "spoil",
+    ["missing", "garbage", "no buffer", "bad name", "view", "lengths", "no view", "no env state",
+     "rng", "action rng"],
+)  # fmt: skip
 def test_a_run_whose_state_is_spoiled_is_refused_by_name(tiny_run, tmp_path, spoil):
     run_dir = tmp_path / "run"
     shutil.copytree(tiny_run, run_dir)
@@ -483,12 +490,21 @@ def test_a_run_whose_state_is_spoiled_is_refused_by_name(tiny_run, tmp_path, spo
     else:
         if spoil == "view":
             payload["view"]["frames"] = payload["view"]["frames"][:, :1]  # a stack of 1, not 2
+        elif spoil == "lengths":  # numpy cannot take it
+            payload["view"]["lengths"] = payload["view"]["lengths"].to(torch.bfloat16)
+        elif spoil == "no view":
+            del payload["view"]
+        elif spoil == "no env state":
+            del payload["env_state"]
         elif spoil == "rng":
             payload["rng"]["torch"] = torch.zeros(3, dtype=torch.uint8)
         else:
             payload["rng"]["actions"] = {"bit_generator": "PCG64", "state": "spoiled"}
         torch.save(payload, run_dir / CHECKPOINT_NAME)
-    match = "TQC state|no replay_buffer|no model.zip|no TQC|view is not the state|rng does not"
+    match = (
+        "TQC state|no replay_buffer|no model.zip|no TQC|view is not the state|rng does not"
+        "|not a run's state"
+    )
     with pytest.raises(CheckpointError, match=match):
         resume(run_dir, 400, progress=False, log=lambda _: None)
 
@@ -532,3 +548,11 @@ def test_a_tqc_walker_with_a_spoiled_critic_is_refused(tiny_run, tmp_path, criti
     torch.save(payload, tmp_path / "spoiled.pt")
     with pytest.raises(CheckpointError, match=message):
         load_checkpoint(tmp_path / "spoiled.pt")
+
+
+def test_without_sb3_contrib_a_tqc_run_says_how_to_get_it(tmp_path, monkeypatch):
+    monkeypatch.delitem(sys.modules, "agents.tqc")
+    monkeypatch.setitem(sys.modules, "sb3_contrib", None)  # as if not installed
+    with pytest.raises(UsageError, match=r'pip install -e "\.\[zoo\]"'):
+        train(tiny(), tmp_path / "run", progress=False, log=lambda _: None)
+    assert not (tmp_path / "run").exists()
