@@ -52,7 +52,7 @@ from agents.checkpoint import (
     save_checkpoint,
 )
 from agents.config import Config
-from agents.errors import CheckpointError, EnvStateError
+from agents.errors import CheckpointError
 from agents.history import ObservationHistory, flat
 from agents.networks import Actor
 from agents.normalizer import IdentityNormalizer
@@ -76,8 +76,7 @@ from agents.vecenv import (
     fell_by_reward,
     get_env_state,
     make_vector_env,
-    restart_env_episodes,
-    set_env_state,
+    resume_env_episodes,
 )
 from bipedal_mj.sb3 import PlanarBipedVecEnv
 
@@ -289,15 +288,12 @@ class TQCRun:
             else:  # written before checkpoints held them (and after a step's transition, short
                 # of its gradient steps): at least not the first session's draws again
                 run.model.set_random_seed(cfg.seed + run.view.global_step)
-            try:
-                obs = set_env_state(run.envs, payload["env_state"])
-            except EnvStateError as err:  # the learner goes on; the episodes under way are lost
-                log(f"warning: the envs cannot resume their episodes ({err}); they start anew")
-                run.view.start_anew(restart_env_episodes(run.envs, payload["env_state"]))
+            latest = run.view.history.frames[:, -1]
+            obs, anew = resume_env_episodes(run.envs, payload["env_state"], latest, log)
+            if anew:
+                run.view.start_anew(obs)
             else:
-                if not np.array_equal(obs, run.view.history.frames[:, -1]):
-                    log("warning: the envs did not replay to the saved state; episodes differ")
-                    run.view.history.frames[:, -1] = obs
+                latest[:] = obs  # the envs' own, where a replay did not reach the saved ones
             run.model._last_obs = run.view.stacked  # noqa: SLF001
             run.recent.extend(payload.get("recent_returns", []))
             if run.validation is not None and "validation" in payload:

@@ -43,7 +43,7 @@ from agents.checkpoint import (
     save_checkpoint,
 )
 from agents.config import Config
-from agents.errors import CheckpointError, EnvStateError, UsageError
+from agents.errors import CheckpointError, UsageError
 from agents.gae import compute_gae
 from agents.history import network_input_dim
 from agents.ppo import explained_variance, ppo_update
@@ -56,8 +56,7 @@ from agents.vecenv import (
     check_spaces,
     get_env_state,
     make_vector_env,
-    restart_env_episodes,
-    set_env_state,
+    resume_env_episodes,
 )
 
 __all__ = ["EPISODE_FIELDS", "UPDATE_FIELDS", "Run", "resume", "train"]
@@ -385,21 +384,14 @@ class Run:
             self.validation.load_state_dict(payload["validation"])
         if self.reward_scaler is not None and "reward_scaler" in payload:
             self.reward_scaler.load_state_dict(payload["reward_scaler"])
-        try:
-            obs = set_env_state(self.envs, payload["env_state"])
-        except EnvStateError as err:
-            # The agent resumes as saved; only the episodes under way are lost.
-            self._say(f"warning: the envs cannot resume their episodes ({err}); they start anew")
-            self.collector.start_new_episodes(restart_env_episodes(self.envs, payload["env_state"]))
-            if self.reward_scaler is not None:
-                self.reward_scaler.returns[:] = 0.0  # the episodes they belonged to are gone
+        states, latest = payload["env_state"], self.collector.obs_raw
+        obs, anew = resume_env_episodes(self.envs, states, latest, self._say)
+        if not anew:
+            self.collector.replace_latest(obs)  # the envs' own, where a replay fell short
             return
-        if not np.array_equal(obs, self.collector.obs_raw):
-            self._say(
-                "warning: the env did not replay to the saved state (not deterministic?);"
-                " the resumed run will not match an uninterrupted one exactly"
-            )
-            self.collector.replace_latest(obs)
+        self.collector.start_new_episodes(obs)
+        if self.reward_scaler is not None:
+            self.reward_scaler.returns[:] = 0.0  # the episodes they belonged to are gone
 
     # -- the rest ------------------------------------------------------------------------------
 

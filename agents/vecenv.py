@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import contextlib
 import functools
+from collections.abc import Callable
 from typing import Any
 
 import gymnasium as gym
@@ -232,6 +233,26 @@ def restart_env_episodes(envs: gym.vector.VectorEnv, states: Any) -> np.ndarray:
         return native.restart_from(states["native"])
     obs, _ = envs.reset()
     return np.asarray(obs, np.float32)
+
+
+def resume_env_episodes(
+    envs: gym.vector.VectorEnv, states: Any, saved_obs: np.ndarray, say: Callable[[str], None]
+) -> tuple[np.ndarray, bool]:
+    """The envs back in a run's saved episodes (``set_env_state``): their observations, and
+    whether the episodes start anew instead, where the envs refuse the snapshot (the learner
+    goes on as saved; only the episodes under way are lost). ``say`` warns of either loss:
+    new episodes, or a replay that did not reach ``saved_obs``, the latest saved observations."""
+    try:
+        obs = set_env_state(envs, states)
+    except EnvStateError as err:
+        say(f"warning: the envs cannot resume their episodes ({err}); they start anew")
+        return restart_env_episodes(envs, states), True
+    if not np.array_equal(obs, saved_obs):
+        say(
+            "warning: the envs did not replay to the saved state (not deterministic?);"
+            " the resumed run will not match an uninterrupted one exactly"
+        )
+    return obs, False
 
 
 def _to_tensors(obj: Any) -> Any:
