@@ -20,7 +20,13 @@ from agents.networks import Actor, Critic
 from agents.normalizer import RunningNormalizer
 from agents.rollout import RolloutBuffer, RolloutCollector
 from agents.train import Run, resume, train
-from agents.vecenv import NATIVE_VECTOR_ENTRY_POINT, make_vector_env, register_envs
+from agents.vecenv import (
+    NATIVE_VECTOR_ENTRY_POINT,
+    get_env_state,
+    make_vector_env,
+    register_envs,
+    resume_env_episodes,
+)
 from bipedal_mj.vector import PlanarBipedVectorEnv
 
 torch.set_num_threads(1)
@@ -222,6 +228,21 @@ def test_resume_can_extend_a_finished_run(tmp_path):
     train(cfg, tmp_path / "split", resume=True, progress=False)
     a, b = _params(tmp_path / "straight"), _params(tmp_path / "split")
     assert all(torch.equal(a[k], b[k]) for k in a)
+
+
+def test_resumed_envs_short_of_the_saved_observations_say_so_and_go_on_from_theirs():
+    envs = make_vector_env("PlanarBiped-v1", 2, seed=3)
+    envs.reset()
+    obs, *_ = envs.step(np.zeros((2, 4), np.float32))
+    state, said = get_env_state(envs), []
+    again, anew = resume_env_episodes(envs, state, obs, said.append)
+    assert not anew and said == []
+    np.testing.assert_array_equal(again, obs)
+    # Saved observations the replay does not reach (a run saved on another machine, say).
+    again, anew = resume_env_episodes(envs, state, obs + 1.0, said.append)
+    assert not anew and len(said) == 1 and "did not replay to the saved state" in said[0]
+    np.testing.assert_array_equal(again, obs)  # the envs' own: the episodes go on from them
+    envs.close()
 
 
 def test_resume_after_a_model_change_keeps_the_agent_and_restarts_the_episodes(tmp_path):
