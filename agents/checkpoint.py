@@ -236,18 +236,32 @@ def _config(config: Any) -> tuple[Config | None, str | None]:
     return cfg, None
 
 
+_FLOATS = (torch.float32, torch.float64)
+_COUNTS = (torch.int32, torch.int64)
+
+
 def _finite_floats(value: Any, shape: tuple[int, ...]) -> bool:
     """Whether ``value`` is a plain tensor of finite float32 or float64 values of ``shape``:
-    what a run's saved observations and returns must be to go on from (numpy cannot take
-    bfloat16, a sparse or grad-tracking tensor)."""
+    what a run's saved observations and returns must be to go on from."""
+    return _plain_tensor(value, shape, _FLOATS)
+
+
+def _plain_tensor(value: Any, shape: tuple[int, ...], dtypes: tuple[torch.dtype, ...]) -> bool:
+    """Whether ``value`` is a tensor of finite values of one of ``dtypes`` and of ``shape``
+    that numpy takes as it is (numpy cannot take bfloat16, a sparse or grad-tracking tensor)."""
     return (
         isinstance(value, torch.Tensor)
         and value.layout == torch.strided
-        and value.dtype in (torch.float32, torch.float64)
+        and value.dtype in dtypes
         and not value.requires_grad
         and tuple(value.shape) == shape
         and bool(torch.isfinite(value).all())
     )
+
+
+def _episode_lengths(value: Any, n: int, dtypes: tuple[torch.dtype, ...] = _COUNTS) -> bool:
+    """Whether ``value`` is the ``n`` envs' step counts of the episodes under way."""
+    return _plain_tensor(value, (n,), dtypes) and bool((value >= 0).all())
 
 
 def _shapes_problem(
@@ -381,15 +395,16 @@ def _optional_problem(payload: dict[str, Any], cfg: Config) -> str | None:
         col = payload["collector"]
         if not _is_str_dict(col) or not _is_int(col.get("episodes")):
             return "collector is not a dict with an episode count"
-        for key in ("obs_raw", "ep_return", "ep_length"):
-            if not isinstance(col.get(key), torch.Tensor):
-                return f"collector {key} is not a tensor"
-        obs_dim = payload["architecture"]["obs_dim"]
-        want = (cfg.num_envs, obs_dim)
-        if not _finite_floats(col["obs_raw"], want):
-            return f"collector obs_raw is not a finite float tensor of shape {want}"
+        n, obs_dim = cfg.num_envs, payload["architecture"]["obs_dim"]
+        if not _finite_floats(col.get("obs_raw"), (n, obs_dim)):
+            return f"collector obs_raw is not a finite float tensor of shape {(n, obs_dim)}"
+        if not _finite_floats(col.get("ep_return"), (n,)):
+            return f"collector ep_return is not the {n} envs' finite returns"
+        # Older runs saved float lengths; they resume as they are.
+        if not _episode_lengths(col.get("ep_length"), n, _COUNTS + _FLOATS):
+            return f"collector ep_length is not the {n} envs' episode lengths"
         if "history" in col or cfg.obs_history > 1:  # none before memory: K = 1, obs_raw's
-            want = (cfg.num_envs, cfg.obs_history, obs_dim)
+            want = (n, cfg.obs_history, obs_dim)
             if not _finite_floats(col.get("history"), want):
                 return f"collector history is not a finite float tensor of shape {want}"
     if "view" in payload:  # a TQC run's (agents.tqc.LearnerView)
@@ -399,10 +414,7 @@ def _optional_problem(payload: dict[str, Any], cfg: Config) -> str | None:
             _is_str_dict(view)
             and _finite_floats(view.get("frames"), frames)
             and _finite_floats(view.get("returns"), (n,))
-            and isinstance(view.get("lengths"), torch.Tensor)
-            and view["lengths"].layout == torch.strided  # numpy takes it
-            and view["lengths"].dtype in (torch.int32, torch.int64)
-            and tuple(view["lengths"].shape) == (n,)
+            and _episode_lengths(view.get("lengths"), n)
             and all(_is_int(view.get(c)) and view[c] >= 0 for c in ("global_step", "episodes"))
         ):
             return f"view is not the state of {n} envs' stacks of shape {frames[1:]}"

@@ -168,6 +168,26 @@ def _replace_all(payload: dict) -> None:
     payload[0] = "x"
 
 
+def _spoilt_collector(**spoil):
+    """A change that gives the payload a PPO run's saved collector with one field spoiled: a
+    dtype, a shape (a tuple) or a value to fill it with."""
+
+    def change(payload: dict) -> None:
+        n = payload["config"]["num_envs"]
+        parts = {"obs_raw": torch.zeros(n, 24), "ep_return": torch.zeros(n, dtype=torch.float64),
+                 "ep_length": torch.zeros(n, dtype=torch.int64)}  # fmt: skip
+        for key, how in spoil.items():
+            if isinstance(how, torch.dtype):
+                parts[key] = parts[key].to(how)
+            elif isinstance(how, tuple):
+                parts[key] = torch.zeros(how, dtype=parts[key].dtype)
+            else:
+                parts[key] = torch.full_like(parts[key], how)
+        payload.update(collector={**parts, "episodes": 3})
+
+    return change
+
+
 WRONG_CONTENT = {
     "not a dict of the fields": _replace_all,
     "format is True": _set(("format_version",), True),
@@ -216,6 +236,10 @@ WRONG_CONTENT = {
     "recent returns with None": _set(("recent_returns",), [1.0, None]),
     "actor_opt a list": _set(("actor_opt",), []),
     "collector without tensors": _set(("collector",), {"episodes": 3}),
+    "collector lengths in bfloat16": _spoilt_collector(ep_length=torch.bfloat16),
+    "collector lengths negative": _spoilt_collector(ep_length=-1),
+    "collector returns of another shape": _spoilt_collector(ep_return=(3,)),
+    "collector returns NaN": _spoilt_collector(ep_return=float("nan")),
     "rng a list": _set(("rng",), [1]),
     "validation a list": _set(("validation",), [1.0]),
     "validation best NaN": _set(
