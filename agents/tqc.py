@@ -523,6 +523,11 @@ def _state_dir(run_dir: Path, payload: dict[str, Any]) -> Path:
     if missing:
         raise CheckpointError(f"{where} holds no {' and no '.join(missing)}: not a run's state")
     state_dir = run_dir / name
+    if not state_dir.is_dir():  # a copy of the run's small files, without its replay buffer
+        raise CheckpointError(
+            f"{where} names {state_dir}, which is not there: a TQC run goes on only where its "
+            f"state folder is; --init-from {where} starts a new run from its policy and critics"
+        )
     for file in (MODEL_FILE, BUFFER_FILE):
         if not (state_dir / file).is_file():
             raise CheckpointError(f"{where} names {state_dir}, which has no {file}")

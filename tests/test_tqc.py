@@ -505,6 +505,8 @@ def test_a_run_whose_state_is_spoiled_is_refused_by_name(tiny_run, tmp_path, spo
         "TQC state|no replay_buffer|no model.zip|no TQC|view is not the state|rng does not"
         "|not a run's state"
     )
+    if spoil == "missing":
+        match = "which is not there.*--init-from"
     with pytest.raises(CheckpointError, match=match):
         resume(run_dir, 400, progress=False, log=lambda _: None)
 
